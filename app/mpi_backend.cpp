@@ -17,8 +17,11 @@
 #include <list>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
+#include <string_view>
 #include <tuple>
+#include <type_traits>
 
 #include <mpi.h>
 #include <omp.h>
@@ -80,12 +83,18 @@ struct Packer {
   std::vector<char> buf;
   template <class T>
   void put(const T& v) {
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buf.insert(buf.end(), p, p + sizeof(T));
+    static_assert(std::is_trivially_copyable_v<T>);
+    append(&v, sizeof(T));
   }
   void put(const std::string& s) {
     put(static_cast<std::uint32_t>(s.size()));
-    buf.insert(buf.end(), s.begin(), s.end());
+    append(s.data(), s.size());
+  }
+  // resize + memcpy: GCC 12 warns falsely (-Wstringop-overflow) on the inlined vector::insert.
+  void append(const void* p, std::size_t n) {
+    const std::size_t at = buf.size();
+    buf.resize(at + n);
+    if (n) std::memcpy(buf.data() + at, p, n);
   }
 };
 
@@ -109,34 +118,49 @@ struct Unpacker {
   }
 };
 
-// One row on the wire: about 120 bytes plus its reason.
-void pack_row(Packer& b, const TrialRow& r) {
-  b.put(r.cell), b.put(r.trial), b.put(r.seed), b.put(static_cast<std::int32_t>(r.outcome));
-  b.put(static_cast<std::int32_t>(r.iterations)), b.put(static_cast<std::int32_t>(r.rows));
-  for (double d : {r.final_error_norm, r.final_error_norm_px, r.depth_error_pct_mean, r.depth_error_pct_max,
-                   r.depth_error_pct_median, r.depth_error_pct_p90, r.depth_error_pct_time_mean,
-                   r.initial_error_norm_px, r.time_to_converge, r.path_length})
-    b.put(d);
-  b.put(static_cast<std::int32_t>(r.redraws));
-  b.put(r.reason);
-}
+// One row on the wire, field by field in the order of the trial-row field
+// list (all ranks run the same binary): about 120 bytes plus its reason.
+struct PackField {
+  Packer& b;
+  template <class T>
+  void operator()(std::string_view, const T& v, experiment::Scope) {
+    if constexpr (std::is_same_v<T, experiment::IterationsField<const int>>) {
+      b.put(static_cast<std::int32_t>(v.iterations)), b.put(static_cast<std::int32_t>(v.rows));
+    } else if constexpr (std::is_same_v<T, experiment::Outcome>) {
+      b.put(static_cast<std::int32_t>(v));
+
+    } else {
+      b.put(v);
+    }
+  }
+};
+
+struct UnpackField {
+  Unpacker& u;
+  template <class T>
+  void operator()(std::string_view, T&& v, experiment::Scope) {
+    using V = std::remove_cvref_t<T>;
+    if constexpr (std::is_same_v<V, experiment::IterationsField<int>>) {
+      v.iterations = u.get<std::int32_t>();
+      v.rows = u.get<std::int32_t>();
+    } else if constexpr (std::is_same_v<V, experiment::Outcome>) {
+      const auto o = u.get<std::int32_t>();
+      if (o < 0 || o >= experiment::kOutcomes) throw std::runtime_error("MPI message: bad status");
+      v = static_cast<experiment::Outcome>(o);
+
+    } else if constexpr (std::is_same_v<V, std::string>) {
+      v = u.get_string();
+    } else {
+      v = u.get<V>();
+    }
+  }
+};
+
+void pack_row(Packer& b, const TrialRow& r) { experiment::for_each_field(r, PackField{b}); }
 
 TrialRow unpack_row(Unpacker& u) {
   TrialRow r;
-  r.cell = u.get<std::uint32_t>();
-  r.trial = u.get<std::uint64_t>();
-  r.seed = u.get<std::uint64_t>();
-  const auto o = u.get<std::int32_t>();
-  if (o < 0 || o >= experiment::kOutcomes) throw std::runtime_error("MPI message: bad status");
-  r.outcome = static_cast<experiment::Outcome>(o);
-  r.iterations = u.get<std::int32_t>();
-  r.rows = u.get<std::int32_t>();
-  for (double* d : {&r.final_error_norm, &r.final_error_norm_px, &r.depth_error_pct_mean, &r.depth_error_pct_max,
-                    &r.depth_error_pct_median, &r.depth_error_pct_p90, &r.depth_error_pct_time_mean,
-                    &r.initial_error_norm_px, &r.time_to_converge, &r.path_length})
-    *d = u.get<double>();
-  r.redraws = u.get<std::int32_t>();
-  r.reason = u.get_string();
+  experiment::for_each_field(r, UnpackField{u});
   return r;
 }
 

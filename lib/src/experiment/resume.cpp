@@ -1,9 +1,7 @@
 #include "ibvs/experiment/resume.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <optional>
-#include <system_error>
 
 #include <fmt/format.h>
 
@@ -35,42 +33,6 @@ void split_record(const std::string& text, std::vector<std::string>& out) {
       out.back() += c;
     }
   }
-}
-
-template <class T>
-bool parse_int(const std::string& s, T& v) {
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && end == s.data() + s.size() && !s.empty();
-}
-
-bool parse_double(const std::string& s, double& v) {
-  if (s.empty()) return v = TrialRow::nan, true;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && end == s.data() + s.size();
-}
-
-bool parse_outcome(const std::string& s, Outcome& o) {
-  for (int i = 0; i < kOutcomes; ++i)
-    if (to_string(static_cast<Outcome>(i)) == s) return o = static_cast<Outcome>(i), true;
-  return false;
-}
-
-/// Fields of trials.csv into a TrialRow; false when one does not parse.
-bool to_row(const std::vector<std::string>& f, bool sweep, TrialRow& r) {
-  r = TrialRow{};
-  std::size_t i = 0;
-  bool ok = parse_int(f[i++], r.trial) && parse_int(f[i++], r.seed) && parse_outcome(f[i++], r.outcome);
-  r.rows = f[i].empty() ? 0 : 1;  // iterations is written only for trials that produced a row
-  ok = ok && (f[i].empty() || parse_int(f[i], r.iterations));
-  ++i;
-  for (double* d : {&r.final_error_norm, &r.final_error_norm_px, &r.depth_error_pct_mean, &r.depth_error_pct_max,
-                    &r.depth_error_pct_median, &r.depth_error_pct_p90, &r.depth_error_pct_time_mean,
-                    &r.initial_error_norm_px, &r.time_to_converge, &r.path_length})
-    ok = ok && parse_double(f[i++], *d);
-  ok = ok && parse_int(f[i++], r.redraws);
-  r.reason = f[i++];
-  if (sweep) ok = ok && parse_int(f[i++], r.cell);
-  return ok;
 }
 
 }  // namespace
@@ -112,7 +74,7 @@ bool TrialsReader::next(TrialRow& row) {
   line_ = at;
   split_record(text_, fields_);
   const std::size_t want = io::trials_columns(sweep_).size();
-  if (fields_.size() != want || !to_row(fields_, sweep_, row))
+  if (!io::parse_trial_row(fields_, sweep_, row))
     throw io::OutputError(fmt::format("{}: line {}: not a trials.csv row ({} fields, expected {})", path_.string(), at,
                                       fields_.size(), want));
   io::format_trial_row(row, check_, sweep_);

@@ -1,13 +1,69 @@
 #include "ibvs/io/trials_csv.hpp"
 
+#include <charconv>
+#include <system_error>
+#include <type_traits>
+
 namespace ibvs::io {
 
+using experiment::IterationsField;
+using experiment::Outcome;
+using experiment::Scope;
+using experiment::TrialRow;
+
+namespace {
+
+bool wanted(Scope s, bool with_cell) { return s == Scope::all || with_cell; }
+
+template <class T>
+bool parse_int(const std::string& s, T& v) {
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec == std::errc() && end == s.data() + s.size() && !s.empty();
+}
+
+bool parse_field(const std::string& s, double& v) {
+  if (s.empty()) return v = TrialRow::nan, true;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec == std::errc() && end == s.data() + s.size();
+}
+bool parse_field(const std::string& s, std::string& v) { return v = s, true; }
+bool parse_field(const std::string& s, Outcome& o) {
+  for (int i = 0; i < experiment::kOutcomes; ++i)
+    if (experiment::to_string(static_cast<Outcome>(i)) == s) return o = static_cast<Outcome>(i), true;
+  return false;
+}
+bool parse_field(const std::string& s, IterationsField<int> f) {
+  f.rows = s.empty() ? 0 : 1;
+  return s.empty() || parse_int(s, f.iterations);
+}
+template <class T>
+  requires std::is_integral_v<T>
+bool parse_field(const std::string& s, T& v) {
+  return parse_int(s, v);
+}
+
+void put(CsvRow& row, double v) { row << v; }
+void put(CsvRow& row, const std::string& v) { row << std::string_view(v); }
+void put(CsvRow& row, Outcome o) { row << experiment::to_string(o); }
+void put(CsvRow& row, IterationsField<const int> f) {
+  if (f.rows > 0) row << f.iterations;
+  else row << TrialRow::nan;
+}
+template <class T>
+  requires std::is_integral_v<T>
+void put(CsvRow& row, T v) {
+  if constexpr (std::is_signed_v<T>) row << static_cast<long long>(v);
+  else row << static_cast<std::uint64_t>(v);
+}
+
+}  // namespace
+
 std::vector<std::string> trials_columns(bool with_cell) {
-  std::vector<std::string> c = {"trial", "seed", "status", "iterations", "final_error_norm", "final_error_norm_px",
-                                "depth_error_pct_mean", "depth_error_pct_max", "depth_error_pct_median",
-                                "depth_error_pct_p90", "depth_error_pct_time_mean", "initial_error_norm_px",
-                                "time_to_converge", "path_length", "redraws", "reason"};
-  if (with_cell) c.emplace_back("cell");
+  std::vector<std::string> c;
+  const TrialRow r;
+  experiment::for_each_field(r, [&](std::string_view name, const auto&, Scope s) {
+    if (wanted(s, with_cell)) c.emplace_back(name);
+  });
   return c;
 }
 
@@ -17,15 +73,23 @@ std::string trials_header(bool with_cell) {
   return row.end();
 }
 
-void format_trial_row(const experiment::TrialRow& r, CsvRow& row, bool with_cell) {
+void format_trial_row(const TrialRow& r, CsvRow& row, bool with_cell) {
   row.clear();
-  row << r.trial << r.seed << experiment::to_string(r.outcome);
-  if (r.rows > 0) row << r.iterations;
-  else row << experiment::TrialRow::nan;
-  row << r.final_error_norm << r.final_error_norm_px << r.depth_error_pct_mean << r.depth_error_pct_max
-      << r.depth_error_pct_median << r.depth_error_pct_p90 << r.depth_error_pct_time_mean << r.initial_error_norm_px
-      << r.time_to_converge << r.path_length << r.redraws << std::string_view(r.reason);
-  if (with_cell) row << static_cast<std::uint64_t>(r.cell);
+  experiment::for_each_field(r, [&](std::string_view, const auto& v, Scope s) {
+    if (wanted(s, with_cell)) put(row, v);
+  });
+}
+
+bool parse_trial_row(const std::vector<std::string>& fields, bool with_cell, TrialRow& r) {
+  r = TrialRow{};
+  std::size_t i = 0;
+  bool ok = true;
+  experiment::for_each_field(r, [&](std::string_view, auto&& v, Scope s) {
+    if (!wanted(s, with_cell)) return;
+    ok = ok && i < fields.size() && parse_field(fields[i], v);
+    ++i;
+  });
+  return ok && i == fields.size();
 }
 
 }  // namespace ibvs::io

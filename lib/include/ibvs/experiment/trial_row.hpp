@@ -2,10 +2,16 @@
 // What trials.csv holds about one trial: produced by run_one() from (config,
 // trial index) alone, so any subset of trials can be run anywhere, in any
 // order, and its rows merged.
+//
+// for_each_field() below is the one declaration of a row: the CSV header,
+// writer and reader (io/trials_csv) and the MPI packing all walk it, so a new
+// column is one member and one line here (plus whatever computes its value).
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace ibvs::experiment {
 
@@ -32,5 +38,42 @@ struct TrialRow {
   int redraws = 0;
   std::string reason;
 };
+
+/// Which studies write a column: all of them, or sweeps only (the cell index).
+enum class Scope { all, sweep };
+
+/// The iterations column: written only for a trial that produced a trace row,
+/// so it carries the row count with it (readers know only "some rows": 1).
+template <class Int>
+struct IterationsField {
+  Int& iterations;
+  Int& rows;
+};
+
+/// Calls v(name, member, scope) for every column of trials.csv, in column
+/// order. Row is TrialRow or const TrialRow; members come as (const) references.
+template <class Row, class V>
+void for_each_field(Row& r, V&& v) {
+  static_assert(std::is_same_v<std::remove_const_t<Row>, TrialRow>);
+  using Int = std::conditional_t<std::is_const_v<Row>, const int, int>;
+  constexpr Scope all = Scope::all;
+  v("trial", r.trial, all);  // the spec's columns first
+  v("seed", r.seed, all);
+  v("status", r.outcome, all);
+  v("iterations", IterationsField<Int>{r.iterations, r.rows}, all);
+  v("final_error_norm", r.final_error_norm, all);
+  v("final_error_norm_px", r.final_error_norm_px, all);
+  v("depth_error_pct_mean", r.depth_error_pct_mean, all);
+  v("depth_error_pct_max", r.depth_error_pct_max, all);
+  v("depth_error_pct_median", r.depth_error_pct_median, all);  // then ibvs's own
+  v("depth_error_pct_p90", r.depth_error_pct_p90, all);
+  v("depth_error_pct_time_mean", r.depth_error_pct_time_mean, all);
+  v("initial_error_norm_px", r.initial_error_norm_px, all);
+  v("time_to_converge", r.time_to_converge, all);
+  v("path_length", r.path_length, all);
+  v("redraws", r.redraws, all);
+  v("reason", r.reason, all);
+  v("cell", r.cell, Scope::sweep);
+}
 
 }  // namespace ibvs::experiment
