@@ -41,6 +41,13 @@ void print_table(const Config& cfg, const experiment::StudyResult& r) {
   fmt::print("  depth error   median {} %, p90 {} %  (final, mean over the points)\n",
              val(experiment::quantile(s.depth_errors(), 0.5), "{:.3f}"),
              val(experiment::quantile(s.depth_errors(), 0.9), "{:.3f}"));
+  for (int j = 0; j < 2; ++j)
+    fmt::print("  depth < {} %   settled in {} of {} trials, median iteration {}\n",
+               experiment::DepthMetrics::kThresholds[j], s.settle(j).size(), s.depth_errors().size(),
+               val(experiment::quantile(s.settle(j), 0.5), "{:.4g}"));
+  if (!s.nees().empty()) fmt::print("  NEES          median {}  (1 for an honest zstd)\n", val(experiment::quantile(s.nees(), 0.5)));
+  fmt::print("  true error    median {} px, p90 {} px  (final, without pixel noise)\n",
+             val(experiment::quantile(s.true_errors(), 0.5)), val(experiment::quantile(s.true_errors(), 0.9)));
   fmt::print("  redraws       {}\n", s.redraws());
   std::string files;
   for (const auto& p : r.written) files += (files.empty() ? "" : ", ") + p.string();

@@ -80,7 +80,7 @@ void print_table(const Config& base, const std::vector<experiment::Cell>& cells,
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head = {"cell"};
   for (const auto& a : axes) head.push_back(a.key);
-  for (const char* h : {"type", "done", "success %", "95 % interval", "iter med", "iter p90", "depth % med", "depth % p90"})
+  for (const char* h : {"type", "done", "success %", "95 % interval", "iter med", "iter p90", "depth % med", "depth % p90", "<1 % at", "true px"})
     head.emplace_back(h);
   rows.push_back(head);
   for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -96,6 +96,8 @@ void print_table(const Config& base, const std::vector<experiment::Cell>& cells,
     row.push_back(val(experiment::quantile(s.iterations(), 0.9), "{:.4g}"));
     row.push_back(val(experiment::quantile(s.depth_errors(), 0.5), "{:.3f}"));
     row.push_back(val(experiment::quantile(s.depth_errors(), 0.9), "{:.3f}"));
+    row.push_back(val(experiment::quantile(s.settle(1), 0.5), "{:.4g}"));  // median over the trials that settled
+    row.push_back(val(experiment::quantile(s.true_errors(), 0.5), "{:.3g}"));
     rows.push_back(std::move(row));
   }
   std::vector<std::size_t> w(head.size(), 0);

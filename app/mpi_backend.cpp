@@ -128,7 +128,8 @@ struct PackField {
       b.put(static_cast<std::int32_t>(v.iterations)), b.put(static_cast<std::int32_t>(v.rows));
     } else if constexpr (std::is_same_v<T, experiment::Outcome>) {
       b.put(static_cast<std::int32_t>(v));
-
+    } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+      b.put(static_cast<std::int32_t>(v ? *v : -1));  // an iteration is never negative
     } else {
       b.put(v);
     }
@@ -147,7 +148,9 @@ struct UnpackField {
       const auto o = u.get<std::int32_t>();
       if (o < 0 || o >= experiment::kOutcomes) throw std::runtime_error("MPI message: bad status");
       v = static_cast<experiment::Outcome>(o);
-
+    } else if constexpr (std::is_same_v<V, std::optional<int>>) {
+      const auto x = u.get<std::int32_t>();
+      v = x < 0 ? std::nullopt : std::optional<int>(x);
     } else if constexpr (std::is_same_v<V, std::string>) {
       v = u.get_string();
     } else {

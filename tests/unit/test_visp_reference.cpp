@@ -43,7 +43,10 @@ Compared compare_with_visp(const std::string& name) {
   Compared out;
   out.r = run_trial(c, ws, setup, &got);
 
-  const std::vector<std::string> header = io::trace_columns(ws.n, *ws.estimator);
+  // ViSP's traces hold the spec's columns; ours add columns after them.
+  const std::vector<std::string> ours = io::trace_columns(ws.n, *ws.estimator);
+  REQUIRE(ours.size() >= ref[0].size());
+  const std::vector<std::string> header(ours.begin(), ours.begin() + static_cast<std::ptrdiff_t>(ref[0].size()));
   CHECK(header == ref[0]);
   REQUIRE(got.rows.size() == ref.size() - 1);
 
@@ -51,7 +54,7 @@ Compared compare_with_visp(const std::string& name) {
   for (std::size_t k = 0; k < got.rows.size(); ++k) {
     const auto& a = got.rows[k];
     const auto& b = ref[k + 1];
-    REQUIRE(a.size() == header.size());
+    REQUIRE(a.size() == ours.size());
     REQUIRE(b.size() == header.size());
     for (std::size_t j = 0; j < header.size(); ++j) {
       if (a[j].empty() || b[j].empty()) {

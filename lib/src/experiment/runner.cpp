@@ -1,6 +1,7 @@
 #include "ibvs/experiment/runner.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -54,11 +55,33 @@ Outcome outcome_of(Status s) {
 
 }  // namespace
 
+void DepthMetrics::add(int k, double mean_error_pct, const VecX& zhat, const VecX& z, const VecX& zstd) {
+  last_k_ = k;
+  last_error_ = mean_error_pct;
+  for (int j = 0; j < 2; ++j)
+    if (!(mean_error_pct < kThresholds[j])) last_above_[j] = k;  // NaN counts as not below
+  for (Eigen::Index i = 0; i < zhat.size(); ++i) {
+    if (!(std::isfinite(zstd[i]) && zstd[i] > 0)) continue;
+    const double r = (zhat[i] - z[i]) / zstd[i];
+    nees_sum_ += r * r;
+    ++nees_n_;
+  }
+}
+
+std::optional<int> DepthMetrics::settle(double pct) const {
+  const int j = pct == kThresholds[0] ? 0 : 1;
+  assert(pct == kThresholds[j]);
+  if (last_k_ < 0 || !(last_error_ < pct)) return std::nullopt;
+  return last_above_[j] + 1;
+}
+
 void RowObserver::row(const Trial& t) {
   const Workspace& w = t.workspace();
   double sum = 0;
   for (Eigen::Index i = 0; i < w.n; ++i) sum += err_[i] = 100.0 * std::abs(w.zhat[i] - w.z[i]) / w.z[i];
-  sum_mean_ += w.n ? sum / static_cast<double>(w.n) : 0.0;
+  const double mean = w.n ? sum / static_cast<double>(w.n) : 0.0;
+  sum_mean_ += mean;
+  metrics_.add(t.k(), mean, w.zhat, w.z, w.zstd);
   if (rows_++ == 0) first_px_ = t.error_norm_px();
   if (next_) next_->row(t);
 }
@@ -96,6 +119,10 @@ TrialRow run_one(const Config& c, TrialWorker& w, std::uint64_t k, TraceSink* tr
       std::tie(row.depth_error_pct_median, row.depth_error_pct_p90) = w.obs.point_percentiles();
       row.depth_error_pct_time_mean = w.obs.time_mean();
       row.initial_error_norm_px = w.obs.first_error_norm_px();
+      row.final_true_error_norm_px = r.final_true_error_norm_px;
+      row.depth_settle_5pct = w.obs.metrics().settle(5.0);
+      row.depth_settle_1pct = w.obs.metrics().settle(1.0);
+      row.nees_mean = w.obs.metrics().nees_mean();
     }
     if (row.outcome == Outcome::converged) row.time_to_converge = r.iterations * c.control.dt;
     // A non-finite summary value is a divergence the loop did not catch.

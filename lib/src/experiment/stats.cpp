@@ -27,8 +27,12 @@ void CellStats::add(const TrialRow& r) {
   ++counts_[static_cast<std::size_t>(r.outcome)];
   redraws_ += static_cast<std::uint64_t>(r.redraws);
   if (r.outcome == Outcome::converged) iterations_.push_back(r.iterations);
-  if (r.outcome != Outcome::interrupted && r.outcome != Outcome::error && r.rows > 0)
-    depth_errors_.push_back(r.depth_error_pct_mean);
+  if (r.outcome == Outcome::interrupted || r.outcome == Outcome::error || r.rows == 0) return;
+  depth_errors_.push_back(r.depth_error_pct_mean);
+  true_errors_.push_back(r.final_true_error_norm_px);
+  if (std::isfinite(r.nees_mean)) nees_.push_back(r.nees_mean);
+  if (r.depth_settle_5pct) settle_[0].push_back(*r.depth_settle_5pct);
+  if (r.depth_settle_1pct) settle_[1].push_back(*r.depth_settle_1pct);
 }
 
 double CellStats::success_rate() const {

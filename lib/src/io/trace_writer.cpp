@@ -9,6 +9,7 @@ std::vector<std::string> trace_columns(Eigen::Index n, const DepthEstimator& est
                                 "wy",        "wz",   "tx",         "ty",            "tz", "tux", "tuy", "tuz"};
   for (Eigen::Index i = 0; i < n; ++i)
     for (const char* f : {"u", "v", "z", "zhat", "zstd"}) c.push_back(fmt::format("{}_{}", f, i));
+  c.emplace_back("true_error_norm_px");  // first after the spec's columns
   for (std::string_view x : est.extra_columns())
     for (Eigen::Index i = 0; i < n; ++i) c.push_back(fmt::format("{}_{}", x, i));
   return c;
@@ -24,6 +25,7 @@ void format_trace_row(const Trial& t, CsvRow& row) {
   for (int j = 0; j < 3; ++j) row << tu[j];
   for (Eigen::Index i = 0; i < w.n; ++i)
     row << w.uv[2 * i] << w.uv[2 * i + 1] << w.z[i] << w.zhat[i] << w.zstd[i];
+  row << t.true_error_norm_px();
   for (Eigen::Index j = 0; j < w.extras.rows(); ++j)
     for (Eigen::Index i = 0; i < w.n; ++i) row << w.extras(j, i);
 }

@@ -32,6 +32,11 @@ bool parse_field(const std::string& s, Outcome& o) {
     if (experiment::to_string(static_cast<Outcome>(i)) == s) return o = static_cast<Outcome>(i), true;
   return false;
 }
+bool parse_field(const std::string& s, std::optional<int>& v) {
+  if (s.empty()) return v.reset(), true;
+  int x = 0;
+  return parse_int(s, x) && (v = x, true);
+}
 bool parse_field(const std::string& s, IterationsField<int> f) {
   f.rows = s.empty() ? 0 : 1;
   return s.empty() || parse_int(s, f.iterations);
@@ -45,6 +50,10 @@ bool parse_field(const std::string& s, T& v) {
 void put(CsvRow& row, double v) { row << v; }
 void put(CsvRow& row, const std::string& v) { row << std::string_view(v); }
 void put(CsvRow& row, Outcome o) { row << experiment::to_string(o); }
+void put(CsvRow& row, const std::optional<int>& v) {
+  if (v) row << *v;
+  else row << TrialRow::nan;
+}
 void put(CsvRow& row, IterationsField<const int> f) {
   if (f.rows > 0) row << f.iterations;
   else row << TrialRow::nan;

@@ -74,10 +74,14 @@ bool Trial::measure() {
   }
   w.e = w.s - w.s_star;
   e_norm_ = w.e.norm();
-  double px2 = 0;
-  for (Eigen::Index i = 0; i < w.n; ++i)
+  double px2 = 0, true2 = 0;
+  for (Eigen::Index i = 0; i < w.n; ++i) {
     px2 += std::pow(cam.fx * w.e[2 * i], 2) + std::pow(cam.fy * w.e[2 * i + 1], 2);
+    true2 += std::pow(cam.fx * (w.s_true[2 * i] - w.s_star[2 * i]), 2) +
+             std::pow(cam.fy * (w.s_true[2 * i + 1] - w.s_star[2 * i + 1]), 2);
+  }
   e_norm_px_ = std::sqrt(px2);
+  e_true_px_ = std::sqrt(true2);
   return true;
 }
 
@@ -117,7 +121,7 @@ Status Trial::step(TraceSink* sink) {
   if (k_ == 0) e0_ = e_norm_;
 
   ++rows_;
-  last_ = {e_norm_, e_norm_px_, depth_error_pct()};
+  last_ = {e_norm_, e_norm_px_, e_true_px_, depth_error_pct()};
   if (sink) sink->row(*this);
 
   if (e_norm_ < cfg_.tolerance) {
@@ -173,6 +177,7 @@ TrialResult Trial::result() const {
   r.path_length = path_length();
   r.final_error_norm = last_.error_norm;
   r.final_error_norm_px = last_.error_norm_px;
+  r.final_true_error_norm_px = last_.true_error_norm_px;
   std::tie(r.depth_error_pct_mean, r.depth_error_pct_max) = last_.depth_error_pct;
   return r;
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -16,13 +17,43 @@
 
 namespace ibvs::experiment {
 
+/// The metrics that compare depth estimators over one trial's rows (README,
+/// "Metrics"): when the mean depth error settles below 5 % and 1 %, and the
+/// normalized estimation error squared of the estimators that report zstd.
+class DepthMetrics {
+ public:
+  void reset() { *this = DepthMetrics{}; }
+  /// One row k (rows come in order k = 0, 1, ...): the mean over the points of
+  /// 100 |zhat - z| / z, and each point's zhat, true z and zstd.
+  void add(int k, double mean_error_pct, const VecX& zhat, const VecX& z, const VecX& zstd);
+  /// The first iteration from which the mean depth error stays below pct % up
+  /// to the last row (0 when it always was); none when the last row is not below.
+  std::optional<int> settle(double pct) const;
+  /// Mean over rows and points with a finite zstd > 0 of ((zhat - z) / zstd)^2;
+  /// NaN when the estimator reports no uncertainty.
+  double nees_mean() const { return nees_n_ ? nees_sum_ / static_cast<double>(nees_n_) : TrialRow::nan; }
+
+  static constexpr double kThresholds[2] = {5.0, 1.0};  // %, the trials.csv columns
+
+ private:
+  int last_k_ = -1;
+  double last_error_ = TrialRow::nan;
+  int last_above_[2] = {-1, -1};  // last k whose error was >= each threshold
+  double nees_sum_ = 0;
+  long long nees_n_ = 0;
+};
+
 /// Watches a trial's rows for the per-trial statistics and passes them on to
 /// an optional trace sink. Buffers are sized once per workspace.
 class RowObserver final : public TraceSink {
  public:
   explicit RowObserver(Eigen::Index n_points) : err_(n_points), sorted_(n_points) {}
-  void start(TraceSink* next) { next_ = next, rows_ = 0, sum_mean_ = 0, first_px_ = TrialRow::nan; }
+  void start(TraceSink* next) {
+    next_ = next, rows_ = 0, sum_mean_ = 0, first_px_ = TrialRow::nan;
+    metrics_.reset();
+  }
   void row(const Trial& t) override;
+  const DepthMetrics& metrics() const { return metrics_; }
   /// Median and 90th percentile over the points of the last row's depth errors.
   std::pair<double, double> point_percentiles();
   double time_mean() const { return rows_ ? sum_mean_ / rows_ : TrialRow::nan; }
@@ -33,6 +64,7 @@ class RowObserver final : public TraceSink {
   TraceSink* next_ = nullptr;
   long long rows_ = 0;
   double sum_mean_ = 0, first_px_ = TrialRow::nan;
+  DepthMetrics metrics_;
 };
 
 /// One thread's buffers for one config: reused across its trials.

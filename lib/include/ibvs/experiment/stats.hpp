@@ -34,11 +34,19 @@ class CellStats {
   const std::vector<double>& iterations() const { return iterations_; }
   /// Final depth_error_pct_mean of the decided trials that produced a row.
   const std::vector<double>& depth_errors() const { return depth_errors_; }
+  /// depth_settle_5pct / depth_settle_1pct of those trials that settled (j = 0: 5 %, 1: 1 %);
+  /// the others never did (their count is depth_errors().size() minus this size).
+  const std::vector<double>& settle(int j) const { return settle_[static_cast<std::size_t>(j)]; }
+  /// nees_mean of the decided trials whose estimator reports zstd.
+  const std::vector<double>& nees() const { return nees_; }
+  /// final_true_error_norm_px of the decided trials that produced a row.
+  const std::vector<double>& true_errors() const { return true_errors_; }
 
  private:
   std::uint64_t done_ = 0, redraws_ = 0;
   std::array<std::uint64_t, kOutcomes> counts_{};
-  std::vector<double> iterations_, depth_errors_;
+  std::vector<double> iterations_, depth_errors_, nees_, true_errors_;
+  std::array<std::vector<double>, 2> settle_;
 };
 
 }  // namespace ibvs::experiment

@@ -35,6 +35,9 @@ struct TrialRow {
   double initial_error_norm_px = nan;      // first row
   double time_to_converge = nan;           // s, converged trials only
   double path_length = nan;                // m, camera translation travelled
+  std::optional<int> depth_settle_5pct, depth_settle_1pct;  // DepthMetrics::settle; none: never settled
+  double nees_mean = nan;                  // DepthMetrics::nees_mean
+  double final_true_error_norm_px = nan;   // last row, without pixel noise
   int redraws = 0;
   std::string reason;
 };
@@ -71,6 +74,10 @@ void for_each_field(Row& r, V&& v) {
   v("initial_error_norm_px", r.initial_error_norm_px, all);
   v("time_to_converge", r.time_to_converge, all);
   v("path_length", r.path_length, all);
+  v("depth_settle_5pct", r.depth_settle_5pct, all);
+  v("depth_settle_1pct", r.depth_settle_1pct, all);
+  v("nees_mean", r.nees_mean, all);
+  v("final_true_error_norm_px", r.final_true_error_norm_px, all);
   v("redraws", r.redraws, all);
   v("reason", r.reason, all);
   v("cell", r.cell, Scope::sweep);

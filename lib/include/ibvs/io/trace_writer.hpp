@@ -1,5 +1,5 @@
 #pragma once
-// trace.csv: the spec's columns, then the estimator's extra per-point columns.
+// trace.csv: the spec's columns, true_error_norm_px, then the estimator's extra per-point columns.
 #include <string>
 #include <vector>
 

@@ -82,6 +82,9 @@ class Trial {
   double time() const { return k_ * cfg_.control.dt; }
   double error_norm() const { return e_norm_; }
   double error_norm_px() const { return e_norm_px_; }
+  /// ||s_true - s*|| in pixels: the feature error without pixel noise, the
+  /// servo's real accuracy (the measured error cannot fall below the noise).
+  double true_error_norm_px() const { return e_true_px_; }
   double gain() const { return gain_; }
   const Twist& velocity() const { return v_; }
   const SE3& cMo() const { return cMo_; }
@@ -94,7 +97,7 @@ class Trial {
 
   /// The errors of the last row emitted (a stop before a row leaves them as they were).
   struct RowSummary {
-    double error_norm = 0, error_norm_px = 0;
+    double error_norm = 0, error_norm_px = 0, true_error_norm_px = 0;
     std::pair<double, double> depth_error_pct{0, 0};
   };
   const RowSummary& last_row() const { return last_; }
@@ -115,7 +118,7 @@ class Trial {
   Twist v_prev_ = Twist::Zero();
   int k_ = 0;
   int rows_ = 0;
-  double e_norm_ = 0, e_norm_px_ = 0, e0_ = 0, gain_ = 0, path_ = 0;
+  double e_norm_ = 0, e_norm_px_ = 0, e_true_px_ = 0, e0_ = 0, gain_ = 0, path_ = 0;
   RowSummary last_;
   Status status_ = Status::running;
   std::string reason_;
@@ -127,6 +130,7 @@ struct TrialResult {
   int iterations = 0;  // k of the last row: camera motions before it
   int rows = 0;
   double final_error_norm = 0, final_error_norm_px = 0;
+  double final_true_error_norm_px = 0;  // without pixel noise
   double depth_error_pct_mean = 0, depth_error_pct_max = 0;
   double path_length = 0;  // camera translation travelled, m
 };
