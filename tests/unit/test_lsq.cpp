@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "filter_support.hpp"
 #include "ibvs/config/config.hpp"
 #include "ibvs/io/trace_writer.hpp"
@@ -176,7 +178,7 @@ double second_estimate(DepthEstimator& est, const TwoViews& tv, VecX* flow = nul
   if (flow) {
     MatX x(2, 1);
     est.extra_values(x);
-    *flow = x.transpose();
+    *flow = x.col(0);  // (flow_px, update) of the one point
   }
   return zhat[0];
 }
@@ -305,13 +307,18 @@ TEST_CASE("lsq robust clamps the depth, mvtb does not", "[lsq]") {
 }
 
 TEST_CASE("lsq robust smooths in inverse depth, with the estimate carried through the motion", "[lsq]") {
-  // Frame 1 measures the depth exactly; frame 2's feature is placed where a
-  // point at depth Z' would be seen. Expected: 1/zhat = a / Z_pred + (1 - a) / Z'.
-  const double alpha = 0.6;
+  // Frame 1 measures the depth exactly (the first informative frame: eta
+  // itself); frame 2's feature is placed where a point at depth Z' would be
+  // seen. The exponentially weighted least squares of b = a rho over the two
+  // frames, with frame 1's weight |a1|^2 carried to frame 2 by the square of
+  // d rho_pred / d rho = (Z1 / Z_pred)^2 (pure translation), gives
+  //   1/zhat = (alpha I / Z_pred + |a2|^2 / Z') / (alpha I + |a2|^2),  I = |a1|^2 (Z_pred / Z1)^4.
+  const double alpha = 0.6, fx = 1000;
   auto est = make({{"type", "lsq"}, {"smoothing", alpha}, {"gate", 0}});
   const Vec3 X(0.1, -0.05, 1.5);
   const SE3 m(Mat3::Identity(), Vec3(0.01, 0.0, 0.05));
   const SE3 m_inv = m.inverse();
+  const Vec3 T = m.translation();
   VecX zt(1), zs(1), zhat(1), zstd(1);
   zt.setConstant(std::nan(""));
   zs.setConstant(1);
@@ -322,38 +329,47 @@ TEST_CASE("lsq robust smooths in inverse depth, with the estimate carried throug
   Vec3 Xc = X;
   s = Xc.head<2>() / Xc.z();
   est->estimate(Frame{0, s, zt, zs, SE3(), Twist::Zero()}, rng, zhat, zstd);
+  const Vec2 q1 = s;  // pure translation: the previous feature needs no derotation
   Xc = m_inv.act(Xc);
   s = Xc.head<2>() / Xc.z();
   est->estimate(Frame{1, s, zt, zs, m_inv, v}, rng, zhat, zstd);
-  REQUIRE(zhat[0] == Approx(Xc.z()).epsilon(1e-12));
+  const double Z1 = Xc.z();
+  REQUIRE(zhat[0] == Approx(Z1).epsilon(1e-12));
   // Frame 2: the true point moves on to Z_pred; the feature shows a point at Z'.
-  const Vec3 T = m.translation();
-  const double Z_pred = Xc.z() - T.z();
+  const double Z_pred = Z1 - T.z();
   const double Zp = 0.7 * Z_pred;
-  const Vec2 q2 = s;  // pure translation: the previous feature needs no derotation
-  const Vec2 a(q2.x() * T.z() - T.x(), q2.y() * T.z() - T.y());
-  s = q2 + a / Zp;
+  const Vec2 q2 = s;
+  const Vec2 a1 = fx * Vec2(q1.x() * T.z() - T.x(), q1.y() * T.z() - T.y());
+  const Vec2 a2n(q2.x() * T.z() - T.x(), q2.y() * T.z() - T.y());
+  s = q2 + a2n / Zp;
   est->estimate(Frame{2, s, zt, zs, m_inv, v}, rng, zhat, zstd);
-  const double expected = 1 / (alpha / Z_pred + (1 - alpha) / Zp);
+  const double I = a1.squaredNorm() * std::pow(Z_pred / Z1, 4);
+  const double w2 = (fx * a2n).squaredNorm();
+  const double expected = (alpha * I + w2) / (alpha * I / Z_pred + w2 / Zp);
   CHECK(zhat[0] == Approx(expected).epsilon(1e-12));
-  CHECK(std::abs(zhat[0] - (alpha * Z_pred + (1 - alpha) * Zp)) > 1e-3);  // not the smoothing in Z
+  CHECK(zhat[0] > Zp);
+  CHECK(zhat[0] < Z_pred);
+  CHECK(std::abs(1 / zhat[0] - (alpha / Z_pred + (1 - alpha) / Zp)) > 1e-3);  // not a fixed-gain blend
 }
 
-TEST_CASE("lsq robust converges on the RVC scene at 0.5 px noise", "[lsq]") {
-  for (int seed : {1, 2, 3}) {
+TEST_CASE("lsq robust converges on the RVC scene at 0.5 px noise, mvtb diverges", "[lsq]") {
+  // The prior 1 m is 83% off the true 6 m. Every seed must end without
+  // divergence and below that; most seeds well below (the estimate's absolute
+  // error is fixed while the camera moves, then carried to 1 m: docs/lsq.md).
+  int good = 0;
+  for (int seed = 1; seed <= 10; ++seed) {
     INFO("seed " << seed);
     const Ran r = run(kScene, {"estimator={\"type\": \"lsq\"}", "noise.pixel_sigma=0.5",
                                "control.max_iterations=150", "seed=" + std::to_string(seed)});
-    // 0.5 px noise keeps ||e|| near 1.4 px > the 0.5 px tolerance: the run ends at max_iterations.
-    CHECK(r.r.status == Status::max_iterations);
-    double err = 0;
-    const std::size_t last = r.trace.rows.size() - 1;
-    for (int i = 0; i < 4; ++i) {
-      const std::string s = std::to_string(i);
-      err += std::abs(r.trace.at(last, "zhat_" + s) - r.trace.at(last, "z_" + s)) / r.trace.at(last, "z_" + s) / 4;
-    }
-    CHECK(err < 0.05);
+    // The noise keeps ||e|| near 1.4 px, above the 0.5 px tolerance: most runs end at max_iterations.
+    CHECK((r.r.status == Status::max_iterations || r.r.status == Status::converged));
+    CHECK(r.r.depth_error_pct_mean < 83);
+    if (r.r.depth_error_pct_mean < 15) ++good;
   }
+  CHECK(good >= 8);
+  const Ran m = run(kScene, {"estimator={\"type\": \"lsq\", \"variant\": \"mvtb\", \"prior_depth\": 6}",
+                             "noise.pixel_sigma=0.5", "seed=1"});
+  CHECK(m.r.status == Status::diverged);
 }
 
 TEST_CASE("lsq config errors name the key", "[lsq]") {

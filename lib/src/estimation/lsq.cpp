@@ -8,8 +8,9 @@
 // step as d = [t, vex(R - I)], smoothing in Z from 0, no guards).
 // variant "robust": exact two-view geometry (the previous feature derotated by
 // the commanded rotation, so eta = 1/Z of the current frame), smoothing in
-// 1/Z with the estimate carried through the commanded motion, a gate on the
-// expected translational flow against the pixel noise, a depth clamp.
+// 1/Z as an exponentially weighted least squares over the frames with the
+// estimate carried through the commanded motion, a gate on the expected
+// translational flow against the pixel noise, a depth clamp.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -27,7 +28,7 @@ enum class Variant { robust, mvtb };
 struct LsqParams {
   Variant variant = Variant::robust;
   double prior_depth = 1.0;      // m
-  double alpha = 0.8;            // smoothing factor: state <- alpha state + (1 - alpha) measurement
+  double alpha = 0.99;           // smoothing factor (mvtb: blend in Z; robust: forgetting of past frames)
   double gate = 3.0;             // robust: minimum expected translational flow, in pixel sigmas
   double min_pixel_sigma = 0.2;  // px, floor of the noise the gate compares with
   double z_min = 0.05, z_max = 20.0;  // robust: depth clamp, m
@@ -44,7 +45,7 @@ class Lsq final : public DepthEstimator {
         sigma_(std::max(s.pixel_sigma, p.min_pixel_sigma)),
         s_prev_(2 * s.n_points),
         state_(s.n_points),
-        informed_(static_cast<std::size_t>(s.n_points), 0),
+        info_(s.n_points),
         z_last_(s.n_points),
         flow_(s.n_points),
         used_(s.n_points) {}
@@ -85,7 +86,7 @@ class Lsq final : public DepthEstimator {
       state_.setZero();
     else
       state_.setConstant(1 / std::clamp(p_.prior_depth, p_.z_min, p_.z_max));
-    std::fill(informed_.begin(), informed_.end(), 0);
+    info_.setZero();
     flow_.setConstant(kNaN);
     used_.setConstant(kNaN);
   }
@@ -125,19 +126,27 @@ class Lsq final : public DepthEstimator {
     for (Eigen::Index i = 0; i < state_.size(); ++i) {
       const Vec3 p = Rc * Vec3(s_prev_[2 * i], s_prev_[2 * i + 1], 1);
       // The previous estimate carried through the commanded motion.
-      const double z_pred = std::clamp(p.z() / state_[i] - T.z(), p_.z_min, p_.z_max);
+      const double z_prev = 1 / state_[i];
+      const double z_pred = std::clamp(p.z() * z_prev - T.z(), p_.z_min, p_.z_max);
       double rho = 1 / z_pred;
       flow_[i] = kNaN;
       used_[i] = 0;
       if (p.z() > 0) {
+        // Its information, through d rho_pred / d rho = p_z (rho_pred / rho)^2.
+        const double g = p.z() * (rho * z_prev) * (rho * z_prev);
+        info_[i] /= g * g;
         const double qx = p.x() / p.z(), qy = p.y() / p.z();
         const Vec2 a(fx_ * (qx * T.z() - T.x()), fy_ * (qy * T.z() - T.y()));
         const Vec2 b(fx_ * (f.s[2 * i] - qx), fy_ * (f.s[2 * i + 1] - qy));
-        flow_[i] = a.norm() / z_pred;  // expected translational flow, px
-        if (flow_[i] >= p_.gate * sigma_ && a.squaredNorm() > 0) {
-          const double eta = std::clamp(a.dot(b) / a.squaredNorm(), rho_lo, rho_hi);
-          rho = informed_[static_cast<std::size_t>(i)] ? p_.alpha * rho + (1 - p_.alpha) * eta : eta;
-          informed_[static_cast<std::size_t>(i)] = 1;
+        const double w = a.squaredNorm();  // information of this frame's eta, times 2 sigma^2
+        flow_[i] = std::sqrt(w) / z_pred;  // expected translational flow, px
+        if (flow_[i] >= p_.gate * sigma_ && w > 0) {
+          // Exponentially weighted least squares of b = a rho over the frames:
+          // the first informative frame gives eta itself (the prior has no weight).
+          const double eta = std::clamp(a.dot(b) / w, rho_lo, rho_hi);
+          const double past = p_.alpha * info_[i];
+          rho = (past * rho + w * eta) / (past + w);
+          info_[i] = past + w;
           used_[i] = 1;
         }
       }
@@ -150,7 +159,7 @@ class Lsq final : public DepthEstimator {
   double fx_, fy_, sigma_;
   VecX s_prev_;                 // features of the previous frame
   VecX state_;                  // mvtb: smoothed depth theta; robust: inverse depth rho
-  std::vector<char> informed_;  // robust: a frame has passed the gate
+  VecX info_;                   // robust: weight of the past frames in rho (0: only the prior)
   VecX z_last_;                 // mvtb: the depths of the previous frame
   VecX flow_, used_;
   bool started_ = false;
@@ -169,9 +178,10 @@ config::KeyTable keys() {
        "Depth of every point until its first informative frame, m (mvtb: at the first frame only, where the "
        "toolbox uses the true depth).",
        0, kInf, true},
-      {"smoothing", Kind::number, "0.8",
-       "Smoothing factor alpha: estimate <- alpha estimate + (1 - alpha) new measurement (mvtb: in Z, from 0; "
-       "robust: in 1/Z).",
+      {"smoothing", Kind::number, "null",
+       "Smoothing factor alpha in [0, 1) (default 0.8 for mvtb, 0.99 for robust). mvtb: theta <- alpha theta + "
+       "(1 - alpha) / eta, in Z from 0; robust: the weight of the past frames in a least squares of 1/Z over all "
+       "frames (each weighted by its information).",
        0, 1, false, true},
       {"gate", Kind::number, "3",
        "robust: use a frame only when the expected translational flow |a|/Z reaches this many pixel sigmas "
@@ -191,7 +201,9 @@ EstimatorFactory parse(config::ObjectReader& r) {
   LsqParams p;
   p.variant = r.string("variant") == "mvtb" ? Variant::mvtb : Variant::robust;
   p.prior_depth = r.number("prior_depth");
-  p.alpha = r.number("smoothing");
+  p.alpha = r.has("smoothing") && !r.raw("smoothing")->is_null() ? r.number("smoothing")
+            : p.variant == Variant::mvtb                               ? 0.8
+                                                                       : 0.99;
   p.gate = r.number("gate");
   p.min_pixel_sigma = r.number("min_pixel_sigma");
   p.z_min = r.number("min_depth");
