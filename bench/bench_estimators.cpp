@@ -1,6 +1,7 @@
 // One estimator update (predict + measurement update of every point), as the
 // loop calls it: gpf with M particles and 4 points (target: <= 15 ns per
-// particle per point, ~60 us per iteration at M = 1000), beside the ekf.
+// particle per point, ~60 us per iteration at M = 1000), beside the ekf and
+// the observer.
 // Counters: ns_per_particle_point, and allocs_per_iter (operator new calls
 // inside estimate(), which must be 0).
 // The counting operator new/delete pair below is malloc/free on purpose; GCC
@@ -90,6 +91,8 @@ void BM_gpf_robust(benchmark::State& state) {
 }
 void BM_ekf(benchmark::State& state) { run(state, {{"type", "ekf"}}, 0); }
 void BM_ekf_cartesian(benchmark::State& state) { run(state, {{"type", "ekf"}, {"parametrization", "cartesian"}}, 0); }
+void BM_observer(benchmark::State& state) { run(state, {{"type", "observer"}}, 0); }
+void BM_observer_spherical(benchmark::State& state) { run(state, {{"type", "observer"}, {"projection", "spherical"}}, 0); }
 
 }  // namespace
 
@@ -98,4 +101,6 @@ BENCHMARK(BM_gpf_cartesian)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_gpf_robust)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ekf)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ekf_cartesian)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_observer)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_observer_spherical)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

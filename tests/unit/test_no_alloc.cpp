@@ -94,7 +94,7 @@ TEST_CASE("the counter sees allocations (so the next test can fail)", "[alloc]")
 }
 
 TEST_CASE("Trial::step allocates nothing once running", "[alloc]") {
-  for (const char* est : {"true", "desired", "noisy"}) {
+  for (const char* est : {"true", "desired", "noisy", "observer"}) {
     for (const char* mode : {"current", "desired", "mean"}) {
       INFO(est << " " << mode);
       std::vector<std::string> sets = {std::string("estimator.type=") + est,

@@ -7,7 +7,8 @@
   X(constant_depth)                \
   X(noisy_depth)                   \
   X(gpf)                           \
-  X(ekf)
+  X(ekf)                           \
+  X(observer)
 
 namespace ibvs {
 

@@ -1,0 +1,202 @@
+// estimator "observer": the deterministic nonlinear observer of each point's
+// inverse depth from the known camera twist (De Luca, Oriolo & Robuffo
+// Giordano, IJRR 2008; Spica & Robuffo Giordano, CDC 2013), planar or
+// spherical projection, critically damped gains from |Omega|, discretized as
+// exact rigid prediction + closed-form innovation correction (observer.hpp,
+// docs/observer.md). Draws nothing, allocates nothing in estimate().
+#include "ibvs/estimation/observer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "ibvs/estimation/registry.hpp"
+
+namespace ibvs::observer {
+
+Vec3 feature(Projection p, const Vec2& s) {
+  const Vec3 h(s.x(), s.y(), 1.0);
+  return p == Projection::planar ? h : Vec3(h.normalized());
+}
+
+State state_of_point(Projection p, const Vec3& X) {
+  if (p == Projection::planar) return {X / X.z(), 1.0 / X.z()};
+  const double r = X.norm();
+  return {X / r, 1.0 / r};
+}
+
+Vec3 omega(Projection p, const Vec3& xi, const Twist& v) {
+  const Vec3 lin = v.head<3>();
+  if (p == Projection::planar) return {xi.x() * lin.z() - lin.x(), xi.y() * lin.z() - lin.y(), 0.0};
+  return xi * xi.dot(lin) - lin;
+}
+
+Vec3 f_m(Projection p, const Vec3& xi, const Twist& v) {
+  const Vec3 w = v.tail<3>();
+  if (p == Projection::planar) {
+    const double x = xi.x(), y = xi.y();
+    return {x * y * w.x() - (1 + x * x) * w.y() + y * w.z(), (1 + y * y) * w.x() - x * y * w.y() - x * w.z(), 0.0};
+  }
+  return xi.cross(w);
+}
+
+double f_u(Projection p, const Vec3& xi, double chi, const Twist& v) {
+  if (p == Projection::planar) return v[2] * chi * chi + (xi.y() * v[3] - xi.x() * v[4]) * chi;
+  return chi * chi * xi.dot(v.head<3>());
+}
+
+double parallel_gain(const Gains& g, double sigma) {
+  return g.critical ? std::max(2 * std::sqrt(g.alpha) * sigma, g.h) : g.h;
+}
+
+bool predict(Projection p, const SE3& cMc_prev, State& e) {
+  // chi X_new = R xi + chi t: no division by chi, so a far point (chi -> 0) is fine.
+  const Vec3 q = cMc_prev.rotation() * e.xi + e.chi * cMc_prev.translation();
+  const double n = p == Projection::planar ? q.z() : q.norm();
+  if (!(q.z() > 0 && std::isfinite(n))) return false;
+  e.xi = q / n;
+  e.chi /= n;
+  return true;
+}
+
+namespace {
+/// (1 - exp(-c dt)) / c, -> dt as c -> 0 (the integral of exp(-c t) over dt).
+double phi(double c, double dt) { return c > 0 ? -std::expm1(-c * dt) / c : dt; }
+}  // namespace
+
+void correct(Projection p, const Gains& g, const Vec3& xi, const Vec3& Omega_T, double dt, State& e) {
+  const Vec3 xt = xi - e.xi;  // innovation
+  const double sigma = Omega_T.norm();
+  // H = c I (c = parallel_gain), so exp(-H dt) = exp(-c dt) I and H^-1 (I - exp(-H dt)) = phi I;
+  // only the innovation along Omega^T (Omega xt = sigma u.xt) carries depth information.
+  const double c = parallel_gain(g, sigma);
+  e.xi = xi - std::exp(-c * dt) * xt;
+  if (sigma > 0) e.chi += g.alpha * phi(c, dt) * Omega_T.dot(xt);
+  if (p == Projection::spherical) e.xi.normalize();
+}
+
+void clamp(State& e, double z_min, double z_max) {
+  e.chi = std::clamp(e.chi, e.xi.z() / z_max, e.xi.z() / z_min);
+}
+
+bool step(Projection p, const Gains& g, const SE3& cMc_prev, const Twist& v, double dt, const Vec3& xi,
+          double z_min, double z_max, State& e) {
+  const bool ok = predict(p, cMc_prev, e);
+  if (ok) {
+    correct(p, g, xi, omega(p, xi, v), dt, e);
+  } else {
+    e.xi = xi;
+  }
+  clamp(e, z_min, z_max);
+  return ok;
+}
+
+}  // namespace ibvs::observer
+
+namespace ibvs {
+namespace {
+
+struct ObserverParams {
+  observer::Projection projection = observer::Projection::planar;
+  observer::Gains gains;
+  double prior_depth = 1.0;
+  double z_min = 0.01, z_max = 100;
+};
+
+class Observer final : public DepthEstimator {
+ public:
+  Observer(const ObserverParams& p, const EstimatorSetup& s)
+      : p_(p), dt_(s.dt), est_(static_cast<std::size_t>(s.n_points)), excitation_(s.n_points) {}
+
+  void reset() override {
+    started_ = false;
+    excitation_.setZero();
+  }
+
+  void estimate(const Frame& f, Rng&, VecX& zhat, VecX& zstd) override {
+    const Eigen::Index n = excitation_.size();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      observer::State& e = est_[static_cast<std::size_t>(i)];
+      const Vec3 xi = observer::feature(p_.projection, f.s.segment<2>(2 * i));
+      if (!started_ || f.k == 0) {
+        e.xi = xi;  // the prior: every point at depth prior_depth
+        e.chi = xi.z() / p_.prior_depth;
+        observer::clamp(e, p_.z_min, p_.z_max);
+        excitation_[i] = 0;
+      } else {
+        observer::step(p_.projection, p_.gains, f.cMc_prev, f.v_prev, dt_, xi, p_.z_min, p_.z_max, e);
+        excitation_[i] = observer::excitation(p_.projection, xi, f.v_prev);
+      }
+      zhat[i] = observer::depth(e);
+      zstd[i] = std::numeric_limits<double>::quiet_NaN();  // deterministic: no uncertainty
+    }
+    started_ = true;
+  }
+
+  std::span<const std::string_view> extra_columns() const override {
+    static constexpr std::string_view cols[] = {"excitation"};
+    return cols;
+  }
+  void extra_values(Eigen::Ref<MatX> out) const override { out.row(0) = excitation_.transpose(); }
+
+ private:
+  ObserverParams p_;
+  double dt_;
+  std::vector<observer::State> est_;
+  VecX excitation_;
+  bool started_ = false;
+};
+
+config::KeyTable keys() {
+  using config::Kind;
+  using config::kInf;
+  static const std::vector<config::KeySpec> k = {
+      {"projection", Kind::string, "\"planar\"",
+       "planar: xi = (x, y), chi = 1/Z (De Luca et al. 2008); spherical: xi = X/|X|, chi = 1/|X| (Spica et al. "
+       "2014).",
+       -kInf, kInf, false, false, {"planar", "spherical"}},
+      {"prior_depth", Kind::number, "1", "Initial depth of every point at the first frame, m.", 0, kInf, true},
+      {"alpha", Kind::number, "500",
+       "Gain alpha of the chi update (1/m^2): the error converges at the rate sqrt(alpha) |Omega|.", 0, kInf, true},
+      {"gain_rule", Kind::string, "\"critical\"",
+       "H = c I with c = max(2 sqrt(alpha) |Omega|, h) (critical: critical damping, Spica & Robuffo Giordano "
+       "2013) or c = h (fixed).",
+       -kInf, kInf, false, false, {"critical", "fixed"}},
+      {"h", Kind::number, "1",
+       "Fixed innovation gain (1/s): H = h I for gain_rule fixed, the floor of the critical gain otherwise.",
+       0, kInf, true},
+      {"min_depth", Kind::number, "0.01", "The estimated depth is clamped to [min_depth, max_depth], m.", 0, kInf,
+       true},
+      {"max_depth", Kind::number, "100", "Upper end of the clamp of the estimated depth, m.", 0, kInf, true},
+  };
+  return k;
+}
+
+EstimatorFactory parse(config::ObjectReader& r) {
+  ObserverParams p;
+  p.projection = r.string("projection") == "spherical" ? observer::Projection::spherical : observer::Projection::planar;
+  p.prior_depth = r.number("prior_depth");
+  p.gains.alpha = r.number("alpha");
+  p.gains.critical = r.string("gain_rule") == "critical";
+  p.gains.h = r.number("h");
+  p.z_min = r.number("min_depth");
+  p.z_max = r.number("max_depth");
+  if (!(p.z_max > p.z_min))
+    r.diag().error(r.path_of("max_depth"),
+                   fmt::format("expected max_depth > min_depth = {}, found {}", p.z_min, p.z_max));
+  return [p](const EstimatorSetup& s) { return std::make_unique<Observer>(p, s); };
+}
+
+}  // namespace
+
+namespace estimators {
+extern const EstimatorInfo observer{"observer",
+                                    "nonlinear observer of each point's inverse depth from the known twist "
+                                    "(De Luca et al. 2008, Spica & Robuffo Giordano 2013)",
+                                    keys, parse};
+}
+}  // namespace ibvs
