@@ -67,7 +67,7 @@ TEST_CASE("observer model: xi' = f_m + Omega^T chi and chi' = f_u match a moving
       }
 }
 
-TEST_CASE("observer prediction is exact for large motions; a held-measurement Euler step is not", "[observer]") {
+TEST_CASE("observer prediction is exact for large motions, a held-measurement Euler step is not", "[observer]") {
   // A correct estimate moved through 40 deg and 0.3 m stays correct; chi Euler-integrated with
   // xi held (the continuous observer at the frame rate) drifts.
   const Vec3 X(0.2, -0.1, 1.2);
