@@ -8,6 +8,7 @@
   X(noisy_depth)                   \
   X(gpf)                           \
   X(ekf)                           \
+  X(observer)                      \
   X(lsq)
 
 namespace ibvs {
