@@ -27,6 +27,7 @@ class Ekf final : public DepthEstimator {
   Ekf(const EkfParams& p, const EstimatorSetup& s)
       : p_(p),
         dt_(s.dt),
+        q_(process_sigma(p.common, s)),
         R_(feature_cov(s.camera, pixel_sigma(p.common, s))),
         belief_(static_cast<std::size_t>(s.n_points)),
         nis_(s.n_points) {}
@@ -45,7 +46,7 @@ class Ekf final : public DepthEstimator {
       if (!started_ || f.k == 0) {
         g = prior_belief(p_.common, s, R_);  // paper eq. (9)
       } else {
-        predict(p_.common.param, f.cMc_prev, dt_, p_.common.sv, p_.common.sw, g);
+        predict(p_.common.param, f.cMc_prev, dt_, q_[0], q_[1], g);
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);
         update(g, s, nis_[i]);
       }
@@ -82,6 +83,7 @@ class Ekf final : public DepthEstimator {
 
   EkfParams p_;
   double dt_;
+  Vec2 q_;  // assumed twist noise: m/s, rad/s
   Mat2 R_;
   std::vector<Gaussian3> belief_;
   VecX nis_;

@@ -30,6 +30,9 @@ struct GpfParams {
   bool sequential = false;      // init: "sequential" (paper 4.1) or "all"
   bool robust = false;          // likelihood: "robust" (Gaussian + uniform) or "gaussian"
   double outlier_probability = 0.05;
+  bool progressive = true;      // update: "progressive" (tempered stages) or "plain" (one stage, the paper's)
+  double target_ess = 0.5;      // fraction of M each progressive stage keeps
+  int max_stages = 30;
 };
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -43,9 +46,11 @@ class Gpf final : public DepthEstimator {
         dt_(s.dt),
         sigma_px_(pixel_sigma(p.common, s)),
         Sigma_s_(feature_cov(s.camera, sigma_px_)),
+        q_(process_sigma(p.common, s)),
         belief_(static_cast<std::size_t>(s.n_points)),
         active_(static_cast<std::size_t>(s.n_points), 0),
         ess_(s.n_points),
+        stages_(s.n_points),
         normals_(3 * p.particles),
         d0_(p.particles), d1_(p.particles), d2_(p.particles),
         lw_(p.particles), w_(p.particles) {
@@ -58,11 +63,13 @@ class Gpf final : public DepthEstimator {
   void reset() override {
     started_ = false;
     ess_.setConstant(kNaN);
+    stages_.setConstant(kNaN);
   }
 
   void estimate(const Frame& f, Rng& rng, VecX& zhat, VecX& zstd) override {
     const Eigen::Index n = ess_.size();
     ess_.setConstant(kNaN);
+    stages_.setConstant(kNaN);
     if (!started_ || f.k == 0) {
       // First frame: back-project every point at the prior (eq. 9); the same
       // measurement must not be used again as an update.
@@ -75,9 +82,9 @@ class Gpf final : public DepthEstimator {
       for (Eigen::Index i = 0; i < n; ++i) {
         if (!active_[ui(i)]) continue;
         Gaussian3& g = belief_[ui(i)];
-        predict(p_.common.param, f.cMc_prev, dt_, p_.common.sv, p_.common.sw, g);
+        predict(p_.common.param, f.cMc_prev, dt_, q_[0], q_[1], g);
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);
-        update(g, f.s.segment<2>(2 * i), rng, ess_[i]);
+        update(g, f.s.segment<2>(2 * i), rng, ess_[i], stages_[i]);
       }
       if (p_.sequential) {
         // Paper 4.1: point k starts at iteration k from the first point's estimate;
@@ -98,30 +105,86 @@ class Gpf final : public DepthEstimator {
   }
 
   std::span<const std::string_view> extra_columns() const override {
-    static constexpr std::string_view cols[] = {"ess"};
+    static constexpr std::string_view cols[] = {"ess", "stages"};
     return cols;
   }
-  void extra_values(Eigen::Ref<MatX> out) const override { out.row(0) = ess_.transpose(); }
+  void extra_values(Eigen::Ref<MatX> out) const override {
+    out.row(0) = ess_.transpose();
+    out.row(1) = stages_.transpose();
+  }
 
  private:
   static std::size_t ui(Eigen::Index i) { return static_cast<std::size_t>(i); }
 
-  /// Eqs. (11)-(13): samples of the moved belief, weighted by the likelihood of s.
-  /// Samples are kept as deviations d = L n from the moved mean, so the moments
-  /// below are sums of small numbers (no cancellation) and no centring pass is needed.
-  void update(Gaussian3& g, const Vec2& s, Rng& rng, double& ess) {
+  /// Eqs. (11)-(13) as a progressive correction (Oudjane & Musso 2000; the
+  /// tempering of Neal 2001 / Del Moral et al. 2006): the likelihood l is applied
+  /// as l^a1 ... l^aK with a1 + ... + aK = 1, each stage a Gaussian-particle update
+  /// (samples of the current Gaussian, weighted by l^ak, moments refit). Each ak is
+  /// the largest exponent left whose ESS is >= target_ess M, so no stage collapses
+  /// onto a few samples; K = 1 when the plain update is already healthy. Exact in
+  /// the linear-Gaussian limit: N(m, P) l^a1 ... l^aK = N(m, P) l. update "plain"
+  /// is one stage, the paper's update.
+  void update(Gaussian3& g, const Vec2& s, Rng& rng, double& ess, double& stages) {
     const Eigen::Index M = p_.particles;
-    const Eigen::LLT<Mat3> llt(g.cov);
-    if (llt.info() != Eigen::Success) return;  // keep_spd makes this unreachable
-    const Mat3 L = llt.matrixL();
+    const double target = p_.target_ess * double(M);
+    double left = 1;  // exponent of the likelihood still to apply
+    int k = 0;
+    while (left > 0) {
+      ++k;
+      const Eigen::LLT<Mat3> llt(g.cov);
+      if (llt.info() != Eigen::Success) return;  // keep_spd makes this unreachable
+      draw(llt.matrixL(), rng);
+      Eigen::Index best = 0;
+      const double mx = log_likelihood(g.mean, s).maxCoeff(&best);
+      if (!std::isfinite(mx)) {  // every sample behind the camera: keep the belief
+        ess = 0;
+        break;
+      }
+      lw_ -= mx;  // <= 0: in log space, so tiny likelihoods do not give 0/0
+      const bool last = !p_.progressive || k >= p_.max_stages;
+      const double a = last ? left : exponent(left, target);
+      w_ = (a * lw_).exp();  // eq. (13) unnormalized, tempered by a
+      const double W = w_.sum();
+      ess = W * W / w_.square().sum();
+      left = a < left ? left - a : 0;
+      // Eq. (11) literally (argmax) only on the last stage: earlier ones are the tempering's own.
+      refit(g, W, p_.argmax && left == 0 ? best : -1);
+    }
+    stages = k;
+  }
+
+  /// The largest a in (0, left] with ESS(l^a) >= target, by bisection in log2(a)
+  /// (ESS falls as a grows); lw_ holds log l - max.
+  double exponent(double left, double target) {
+    if (ess_at(left) >= target) return left;
+    double lo = std::log2(left) - 40, hi = std::log2(left);
+    for (int i = 0; i < 12; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (ess_at(std::exp2(mid)) >= target ? lo : hi) = mid;
+    }
+    return std::exp2(lo);
+  }
+
+  double ess_at(double a) {
+    w_ = (a * lw_).exp();
+    const double W = w_.sum();
+    return W * W / w_.square().sum();
+  }
+
+  /// M samples of N(mean, L L^T), kept as deviations d = L n from the mean, so the
+  /// moments below are sums of small numbers (no cancellation, no centring pass).
+  void draw(const Mat3& L, Rng& rng) {
+    const Eigen::Index M = p_.particles;
     ziggurat::fill_normal(rng, normals_.data(), 3 * M);
     const auto n0 = normals_.segment(0, M), n1 = normals_.segment(M, M), n2 = normals_.segment(2 * M, M);
     d0_ = L(0, 0) * n0;
     d1_ = L(1, 0) * n0 + L(1, 1) * n1;
     d2_ = L(2, 0) * n0 + L(2, 1) * n1 + L(2, 2) * n2;
+  }
 
-    // Log-likelihood of the pixel residual; samples behind the camera weigh 0.
-    const Vec3& m = g.mean;
+  /// lw_ = log-likelihood of s for the samples m + d; samples behind the camera get -inf.
+  const Arr& log_likelihood(const Vec3& m, const Vec2& s) {
+    const Eigen::Index M = p_.particles;
     const double kx = cam_.fx / sigma_px_, ky = cam_.fy / sigma_px_;
     if (p_.common.param == Param::cartesian) {
       w_ = (m[2] + d2_).inverse();  // scratch: 1/Z
@@ -144,17 +207,12 @@ class Gpf final : public DepthEstimator {
         lw_[j] = a > b ? a + std::log1p(std::exp(b - a)) : b + std::log1p(std::exp(a - b));
       }
     }
+    return lw_;
+  }
 
-    Eigen::Index best = 0;
-    const double mx = lw_.maxCoeff(&best);
-    if (!std::isfinite(mx)) {  // every sample behind the camera: keep the prediction
-      ess = 0;
-      return;
-    }
-    w_ = (lw_ - mx).exp();  // eq. (13) unnormalized, in log space so tiny likelihoods do not give 0/0
-    const double W = w_.sum();
-    ess = W * W / w_.square().sum();
-
+  /// The weighted moments (w_, sum W) as the new belief: mean + the weighted mean,
+  /// or + sample `best` (eq. 11); eq. (12) about it.
+  void refit(Gaussian3& g, double W, Eigen::Index best) {
     const double iW = 1.0 / W;
     const Vec3 mu((w_ * d0_).sum() * iW, (w_ * d1_).sum() * iW, (w_ * d2_).sum() * iW);
     Mat3 C;
@@ -165,11 +223,11 @@ class Gpf final : public DepthEstimator {
     C(0, 2) = C(2, 0) = (w_ * d0_ * d2_).sum() * iW;
     C(1, 2) = C(2, 1) = (w_ * d1_ * d2_).sum() * iW;
     // Eq. (12) about the new mean c: sum w (d - c)(d - c)^T = C - mu c^T - c mu^T + c c^T.
-    const Vec3 c = p_.argmax ? Vec3(d0_[best], d1_[best], d2_[best])  // eq. (11): the most likely sample
+    const Vec3 c = best >= 0 ? Vec3(d0_[best], d1_[best], d2_[best])  // eq. (11): the most likely sample
                              : mu;                                      // Kotecha & Djuric's GPF
     C += -mu * c.transpose() - c * mu.transpose() + c * c.transpose();
     keep_spd(p_.common.param, C, g.cov);
-    g.mean = m + c;
+    g.mean += c;
     g.cov = C;
   }
 
@@ -187,10 +245,11 @@ class Gpf final : public DepthEstimator {
   double dt_;
   double sigma_px_;
   Mat2 Sigma_s_;
+  Vec2 q_;  // assumed twist noise: m/s, rad/s
   double log_gauss0_ = 0, log_uniform_ = 0;
   std::vector<Gaussian3> belief_;
   std::vector<char> active_;
-  VecX ess_;
+  VecX ess_, stages_;
   Arr normals_, d0_, d1_, d2_, lw_, w_;
   bool started_ = false;
 };
@@ -217,6 +276,14 @@ config::KeyTable keys() {
          -kInf, kInf, false, false, {"gaussian", "robust"}},
         {"outlier_probability", Kind::number, "0.05", "Weight of the uniform part of the robust likelihood.", 0, 1,
          true, true},
+        {"update", Kind::string, "\"progressive\"",
+         "progressive: the likelihood applied in tempered stages l^a1 ... l^aK (sum 1), each keeping an ESS >= "
+         "target_ess M (robust to a bad prior and large motions); plain: one stage, the paper's eqs. 11-13.",
+         -kInf, kInf, false, false, {"progressive", "plain"}},
+        {"target_ess", Kind::number, "0.5", "Progressive update: ESS each stage keeps, as a fraction of particles.", 0,
+         1, true, true},
+        {"max_stages", Kind::integer, "30",
+         "Progressive update: most stages per point and iteration (the last takes the exponent left).", 1, 1000},
     };
     for (auto& c : common_keys()) t.push_back(c);
     return t;
@@ -232,6 +299,9 @@ EstimatorFactory parse(config::ObjectReader& r) {
   p.sequential = r.string("init") == "sequential";
   p.robust = r.string("likelihood") == "robust";
   p.outlier_probability = r.number("outlier_probability");
+  p.progressive = r.string("update") == "progressive";
+  p.target_ess = r.number("target_ess");
+  p.max_stages = static_cast<int>(r.integer("max_stages"));
   p.common = parse_common(r);
   return [p](const EstimatorSetup& s) { return std::make_unique<Gpf>(p, s); };
 }

@@ -1,5 +1,6 @@
 #include "point_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -20,9 +21,12 @@ std::vector<config::KeySpec> common_keys() {
       {"prior_depth_range", Kind::array, "null",
        "[min, max] m: a uniform prior depth instead of prior_depth +- prior_depth_sigma (moment-matched: in Z for "
        "cartesian, in 1/Z for inverse_depth)."},
-      {"process_noise", Kind::array, "[0.002, 0.1]",
+      {"process_noise", Kind::array, "null",
        "[m/s, deg/s]: assumed error per component of the commanded twist; Q = dt^2 (sv^2 I + sw^2 [X]x [X]x^T) "
-       "for a point X."},
+       "for a point X (default: noise.velocity_sigma, floored by min_process_noise)."},
+      {"min_process_noise", Kind::array, "[0.002, 0.1]",
+       "[m/s, deg/s]: floor of the default process noise (a simulation without actuation noise still needs "
+       "some, or the filter locks up)."},
       {"pixel_sigma", Kind::number, "null", "Measurement noise the filter assumes, px (default: noise.pixel_sigma).",
        0, kInf},
       {"min_pixel_sigma", Kind::number, "0.2",
@@ -64,14 +68,20 @@ FilterCommon parse_common(config::ObjectReader& r) {
       c.has_range = true, c.range_lo = lo, c.range_hi = hi;
     }
   }
-  double sv = 0.002, sw_deg = 0.1;
-  if (r.has("process_noise")) {
-    if (read_pair(r, "process_noise", "[m/s, deg/s], two numbers >= 0", sv, sw_deg) && !(sv >= 0 && sw_deg >= 0))
-      r.diag().error(r.path_of("process_noise"),
-                     fmt::format("expected [m/s, deg/s], two numbers >= 0, found [{}, {}]", sv, sw_deg));
+  for (const char* key : {"process_noise", "min_process_noise"}) {
+    double sv = 0, sw_deg = 0;
+    if (!r.has(key) || !read_pair(r, key, "[m/s, deg/s], two numbers >= 0", sv, sw_deg)) continue;
+    if (!(sv >= 0 && sw_deg >= 0)) {
+      r.diag().error(r.path_of(key), fmt::format("expected [m/s, deg/s], two numbers >= 0, found [{}, {}]", sv, sw_deg));
+      continue;
+    }
+    const double sw = sw_deg * std::numbers::pi / 180.0;
+    if (key[0] == 'p') {
+      c.has_process_noise = true, c.sv = sv, c.sw = sw;
+    } else {
+      c.min_sv = sv, c.min_sw = sw;
+    }
   }
-  c.sv = std::max(sv, 0.0);
-  c.sw = std::max(sw_deg, 0.0) * std::numbers::pi / 180.0;
   c.pixel_sigma = r.has("pixel_sigma") && !r.raw("pixel_sigma")->is_null() ? r.number("pixel_sigma") : -1;
   c.min_pixel_sigma = r.number("min_pixel_sigma");
   return c;
@@ -80,6 +90,11 @@ FilterCommon parse_common(config::ObjectReader& r) {
 double pixel_sigma(const FilterCommon& c, const EstimatorSetup& setup) {
   const double s = c.pixel_sigma >= 0 ? c.pixel_sigma : setup.pixel_sigma;
   return std::max(s, c.min_pixel_sigma);
+}
+
+Vec2 process_sigma(const FilterCommon& c, const EstimatorSetup& setup) {
+  if (c.has_process_noise) return {c.sv, c.sw};
+  return {std::max(setup.velocity_sigma_v, c.min_sv), std::max(setup.velocity_sigma_w, c.min_sw)};
 }
 
 Mat2 feature_cov(const Pinhole& cam, double sigma_px) {

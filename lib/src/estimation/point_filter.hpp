@@ -2,6 +2,7 @@
 // What `gpf` and `ekf` share besides the point model: the prior, the process
 // noise and the measurement noise, as config keys with one meaning for both,
 // so the two filters compare fairly.
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,9 @@ struct FilterCommon {
   double prior_sigma = 0.3;    // m
   bool has_range = false;      // prior_depth_range given: a uniform depth prior
   double range_lo = 0, range_hi = 0;
-  double sv = 0, sw = 0;       // process noise: m/s and rad/s per twist component
+  bool has_process_noise = false;  // process_noise given: it wins over the setup's velocity noise
+  double sv = 0, sw = 0;       // process noise: m/s and rad/s per twist component (when given)
+  double min_sv = 0.002, min_sw = 0.1 * std::numbers::pi / 180.0;  // floor of the default rule
   double pixel_sigma = -1;     // px; < 0: the setup's
   double min_pixel_sigma = 0.2;
 };
@@ -30,6 +33,9 @@ FilterCommon parse_common(config::ObjectReader& r);
 
 /// The pixel noise the filter assumes: its own key or the setup's, floored.
 double pixel_sigma(const FilterCommon& c, const EstimatorSetup& setup);
+/// The twist noise the filter assumes, (m/s, rad/s) per component: process_noise
+/// when given, else the setup's velocity noise floored by min_process_noise.
+Vec2 process_sigma(const FilterCommon& c, const EstimatorSetup& setup);
 /// Covariance of a measured feature in normalized coordinates for that noise.
 Mat2 feature_cov(const Pinhole& cam, double sigma_px);
 /// The prior belief of a point first seen at s (paper eq. 9), at the prior

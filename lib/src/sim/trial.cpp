@@ -26,7 +26,8 @@ Workspace::Workspace(const Config& c)
       s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(2 * n), s_star(2 * n), z_star(n), zhat(n), zstd(n),
       L(2 * n, 6), L_star(2 * n, 6), L_mean(2 * n, 6),
       pinv(2 * n),
-      estimator(c.make_estimator(EstimatorSetup{c.camera, n, c.noise.pixel_sigma, c.control.dt})) {
+      estimator(c.make_estimator(EstimatorSetup{c.camera, n, c.noise.pixel_sigma, c.control.dt,
+                                                         c.noise.velocity_sigma_v, c.noise.velocity_sigma_w})) {
   extras.resize(static_cast<Eigen::Index>(estimator->extra_columns().size()), n);
 }
 

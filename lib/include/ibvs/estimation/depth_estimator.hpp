@@ -20,6 +20,8 @@ struct EstimatorSetup {
   Eigen::Index n_points = 0;
   double pixel_sigma = 0;  // px, the measurement noise the simulator adds
   double dt = 0.04;
+  double velocity_sigma_v = 0;  // m/s per component, the actuation noise the simulator adds
+  double velocity_sigma_w = 0;  // rad/s per component
 };
 
 /// What the estimator sees at iteration k.
