@@ -40,7 +40,7 @@ for part in $PARTS; do
   floor)
     # Floor of the default process noise [m/s, deg/s], on every scene, both filters, 0.5 px
     # (noise-free, the floor only matters through the lock-up it prevents).
-    for fl in '[0.0005,0.025]' '[0.001,0.05]' '[0.002,0.1]' '[0.005,0.25]' '[0.01,0.5]'; do
+    for fl in '[0.0002,0.01]' '[0.0005,0.025]' '[0.001,0.05]' '[0.002,0.1]'; do
       echo "### min_process_noise $fl, pixel_sigma 0.5"
       for set in "$GPF $EKF" "configs/paper/gpf.json configs/paper/ekf.json"; do  # apart: rvc3/ and paper/ share stems
         $T "$IBVS" $set --seeds "$SEEDS" --set noise.pixel_sigma=0.5 --set "estimator.min_process_noise=$fl"

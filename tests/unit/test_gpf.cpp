@@ -179,7 +179,7 @@ TEST_CASE("process noise follows the simulation's velocity noise, floored; proce
     // Below the floor (and none): the floor, default or given.
     const Run c0 = run(e, 0, 0);
     const Run c1 = run(e, 1e-5, deg(1e-3));
-    const Run d = run(with({{"process_noise", {0.002, 0.1}}}), 0, 0);
+    const Run d = run(with({{"process_noise", {0.0005, 0.025}}}), 0, 0);
     CHECK(c0.zstd == d.zstd);
     CHECK(c1.zstd == d.zstd);
     const Run c2 = run(with({{"min_process_noise", {0.004, 0.3}}}), 0.003, deg(0.2));
@@ -187,7 +187,7 @@ TEST_CASE("process noise follows the simulation's velocity noise, floored; proce
     CHECK(c2.zstd == d2.zstd);
     // Per component: translation from the simulation, rotation from the floor.
     const Run m = run(e, 0.01, 0);
-    const Run m2 = run(with({{"process_noise", {0.01, 0.1}}}), 0, 0);
+    const Run m2 = run(with({{"process_noise", {0.01, 0.025}}}), 0, 0);
     CHECK(m.zstd == m2.zstd);
     // Given explicitly, process_noise wins over the simulation's.
     const Run p = run(with({{"process_noise", {0.0005, 0.01}}}), 0.05, deg(2));

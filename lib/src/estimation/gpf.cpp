@@ -83,6 +83,12 @@ class Gpf final : public DepthEstimator {
         if (!active_[ui(i)]) continue;
         Gaussian3& g = belief_[ui(i)];
         predict(p_.common.param, f.cMc_prev, dt_, q_[0], q_[1], g);
+        if (!in_front(p_.common.param, g.mean)) {
+          // The motion carried the belief's mean behind the camera while the point is seen: the belief
+          // (a prior never corrected, crossed by a large motion) is void. Start it again from the prior.
+          g = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_);
+          continue;
+        }
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);
         update(g, f.s.segment<2>(2 * i), rng, ess_[i], stages_[i]);
       }

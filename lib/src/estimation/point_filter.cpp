@@ -24,7 +24,7 @@ std::vector<config::KeySpec> common_keys() {
       {"process_noise", Kind::array, "null",
        "[m/s, deg/s]: assumed error per component of the commanded twist; Q = dt^2 (sv^2 I + sw^2 [X]x [X]x^T) "
        "for a point X (default: noise.velocity_sigma, floored by min_process_noise)."},
-      {"min_process_noise", Kind::array, "[0.002, 0.1]",
+      {"min_process_noise", Kind::array, "[0.0005, 0.025]",
        "[m/s, deg/s]: floor of the default process noise (a simulation without actuation noise still needs "
        "some, or the filter locks up)."},
       {"pixel_sigma", Kind::number, "null", "Measurement noise the filter assumes, px (default: noise.pixel_sigma).",
