@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/LU>
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
@@ -134,7 +135,8 @@ TEST_CASE("gpf progressive update keeps the target ESS on a large first motion",
   }
   const Config c = config::parse(rvc_config({{"type", "gpf"}, {"update", "plain"}}), "test.json");
   Workspace ws(c);
-  Trial t(c, ws, TrialSetup::nominal(c));
+  const TrialSetup setup = TrialSetup::nominal(c);
+  Trial t(c, ws, setup);
   t.step();
   t.step();
   for (Eigen::Index i = 0; i < ws.n; ++i) CHECK(ws.extras(0, i) < 0.05 * 200);  // the issue: ESS about 1
