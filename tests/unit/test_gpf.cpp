@@ -167,7 +167,8 @@ TEST_CASE("process noise follows the simulation's velocity noise, floored; proce
   };
   for (const char* type : {"gpf", "ekf"}) {
     INFO(type);
-    const json e = {{"type", type}, {"particles", 50}};
+    json e = {{"type", type}};
+    if (e["type"] == "gpf") e["particles"] = 50;
     const auto with = [&](const json& extra) {
       json x = e;
       x.update(extra);
