@@ -155,7 +155,7 @@ TEST_CASE("gpf with default keys converges on the RVC scene from a prior 6 times
   }
 }
 
-TEST_CASE("process noise follows the simulation's velocity noise, floored; process_noise wins", "[gpf][ekf]") {
+TEST_CASE("process noise follows the simulation's velocity noise, floored, unless process_noise is given", "[gpf][ekf]") {
   // Same draws, same frames: an estimator built with a setup velocity noise must give exactly the numbers of
   // one given that noise as process_noise (and, below the floor, of one given the floor).
   const auto deg = [](double a) { return a * std::numbers::pi / 180.0; };  // as the config reader converts
