@@ -16,6 +16,7 @@
 #include "ibvs/config/config.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
+#include "ibvs/sim/footprint.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "study_commands.hpp"
 
@@ -38,6 +39,7 @@ struct BatchOptions {
 int run_single(const std::string& file, const std::vector<std::string>& sets, const fs::path& dir, bool force,
                Brief& brief) {
   const Config cfg = config::load(file, sets);
+  check_footprint(cfg, {.threads = 1, .traces = true, .keep_trial_stats = false}, file, false);
   io::ensure_directory(dir);
   io::AtomicFile out(dir / "trace.csv", force);
   Workspace ws(cfg);

@@ -11,6 +11,7 @@
 #include "common.hpp"
 #include "ibvs/config/config.hpp"
 #include "ibvs/experiment/study.hpp"
+#include "ibvs/sim/footprint.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
 
@@ -53,6 +54,7 @@ int run_mc(const McOptions& o, Brief* brief) {
   std::vector<std::string> sets = o.sets;
   if (o.trials > 0) sets.push_back(fmt::format("monte_carlo.trials={}", o.trials));
   const Config cfg = config::load(o.config, sets);
+  check_footprint(cfg, {.threads = o.threads, .traces = o.traces}, o.config, o.allow_large);
   Cluster cluster(o, cfg, {&cfg}, false);  // --shard, --resume, mpirun
   if (auto code = cluster.serve()) return *code;
   install_signal_handlers();

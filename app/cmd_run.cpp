@@ -13,8 +13,10 @@
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/experiment/draw.hpp"
+#include "ibvs/sim/footprint.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "summary.hpp"
+#include "validators.hpp"
 #include "watch.hpp"
 
 namespace ibvs::app {
@@ -31,10 +33,12 @@ struct RunOptions {
   bool watch = false;     // live terminal view (watch.hpp)
   double speed = 1;       // --watch playback, multiples of real time
   bool no_color = false;  // summary and view without colour
+  bool allow_large = false;  // run past the trace and memory limits (sim/footprint.hpp)
 };
 
 int run_run(const RunOptions& o) {
   const Config cfg = config::load(o.config, o.sets);
+  check_footprint(cfg, {.threads = 1, .traces = true, .keep_trial_stats = false}, o.config, o.allow_large);
   const auto dir = default_out_dir(o.config, o.out);
   io::ensure_directory(dir);
   io::AtomicFile out(dir / "trace.csv", o.force);
@@ -70,11 +74,12 @@ void setup_run(CLI::App& app, int& exit_code) {
   sub->add_flag("-f,--force", o->force, "Overwrite an existing trace");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
   sub->add_option("--trial", o->trial, "Run trial K of `ibvs mc` on this config: its drawn start and its random stream (seed, K)")
-      ->check(CLI::Range(0LL, static_cast<long long>(experiment::kMaxTrialIndex)));
+      ->check(integer_in(0, static_cast<long long>(experiment::kMaxTrialIndex)));
   sub->add_flag("-w,--watch", o->watch,
                 "Live view on the terminal: space pause, s step, +/- speed, q quit (plain progress lines when not a terminal)");
   sub->add_option("--speed", o->speed, "Playback speed of --watch in multiples of real time (1/dt iterations/s); 0 = max")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--allow-large", o->allow_large, "Run even when the trace or the memory would exceed the limits (docs/config-limits.md)");
   sub->add_flag("--no-color", o->no_color, "No colour in the summary and the view (also: NO_COLOR=1)");
   sub->footer(
       "Examples:\n"

@@ -14,6 +14,7 @@
 #include "ibvs/config/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/experiment/study.hpp"
+#include "ibvs/sim/footprint.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
 
@@ -59,8 +60,8 @@ void merge_varies(json& j, const std::vector<std::string>& varies, const std::st
     json values = json::array();
     for (const auto& text : split_values(v.substr(eq + 1))) {
       if (text.empty()) throw config::ConfigError(file, {{"", fmt::format("--vary {}: empty value", v)}});
-      json x = json::parse(text, nullptr, /*allow_exceptions=*/false);
-      values.push_back(x.is_discarded() ? json(text) : x);
+      auto x = config::parse_json_value(text, file, fmt::format("--vary {}", v.size() > 80 ? v.substr(0, 77) + "..." : v));
+      values.push_back(x ? std::move(*x) : json(text));
     }
     if (!j.contains("sweep") || !j["sweep"].is_object()) j["sweep"] = json::object();
     json& vary = j["sweep"]["vary"];
@@ -128,6 +129,7 @@ int run_sweep(const SweepOptions& o, Brief* brief) {
   const std::vector<experiment::Cell> cells = experiment::expand_sweep(base);
   std::vector<const Config*> cfgs;
   for (const auto& c : cells) cfgs.push_back(&c.cfg);
+  check_footprint(cfgs, {.threads = o.threads, .traces = o.traces}, o.config, o.allow_large);
   Cluster cluster(o, base, cfgs, true);  // --shard, --resume, mpirun
   if (auto code = cluster.serve()) return *code;
   install_signal_handlers();

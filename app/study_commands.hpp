@@ -20,6 +20,7 @@ struct McOptions {
   std::string out;
   std::vector<std::string> sets;
   long long trials = 0;  // 0: monte_carlo.trials of the config
+  bool allow_large = false;  // --allow-large: past the trace and memory limits (sim/footprint.hpp)
   int threads = 0;       // 0: OMP_NUM_THREADS or every core
   bool traces = false;
   bool force = false;

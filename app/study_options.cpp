@@ -6,16 +6,18 @@
 #include "common.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
+#include "validators.hpp"
 
 namespace ibvs::app {
 
 void add_study_options(CLI::App* sub, McOptions& o, const StudyHelp& help) {
-  sub->add_option("-n,--trials", o.trials, help.trials)->check(CLI::Range(1LL, 1000000000LL));
-  sub->add_option("-j,--threads", o.threads, help.threads)->check(CLI::Range(1, 4096));
+  sub->add_option("-n,--trials", o.trials, help.trials)->check(integer_in(1, 1000000000));
+  sub->add_option("-j,--threads", o.threads, help.threads)->check(integer_in(1, 4096));
   sub->add_option("-o,--out", o.out, "Output folder (default: results/<config name>)");
   sub->add_option("-s,--set", o.sets, help.set);
   sub->add_flag("--traces", o.traces, help.traces);
   sub->add_flag("-f,--force", o.force, "Overwrite existing results in DIR");
+  sub->add_flag("--allow-large", o.allow_large, "Run even when the traces or the memory would exceed the limits (docs/config-limits.md)");
   sub->add_flag("-q,--quiet", o.quiet, "No progress line and no table");
   add_cluster_options(sub, o);
 }

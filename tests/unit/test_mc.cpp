@@ -44,14 +44,20 @@ std::string row_text(const experiment::TrialRow& r) {
   return row.end();
 }
 
-/// An estimator that throws at iteration 3 of odd trials' streams (decided by the first draw).
+/// An estimator that throws at iteration 3 of odd trials. It counts its resets
+/// (Trial's constructor calls reset() once per trial): with one thread one
+/// estimator sees every trial, in order, so the count is the trial index.
 class Throwing final : public DepthEstimator {
  public:
+  void reset() override { ++trials_; }
   void estimate(const Frame& f, Rng&, VecX& zhat, VecX& zstd) override {
-    if (f.k == 3) throw std::runtime_error("estimator exploded");
+    if (f.k == 3 && trials_ % 2 == 0) throw std::runtime_error("estimator exploded");  // trials 1, 3, 5 (count 2, 4, 6)
     zhat = f.z_true;
     zstd.setConstant(std::nan(""));
   }
+
+ private:
+  int trials_ = 0;
 };
 
 }  // namespace
@@ -105,15 +111,21 @@ TEST_CASE("a trial that throws becomes an error row and the others still run", "
   const Config* cells[] = {&c};
   experiment::JobList jobs;
   jobs.add(0, 0, 6);
+  experiment::EngineOptions o;
+  o.threads = 1;
   std::vector<experiment::TrialRow> rows;
-  experiment::run_jobs(cells, jobs, {}, [&](std::size_t, const experiment::TrialRow& r) { rows.push_back(r); });
+  experiment::run_jobs(cells, jobs, o, [&](std::size_t, const experiment::TrialRow& r) { rows.push_back(r); });
   REQUIRE(rows.size() == 6);
   for (const auto& r : rows) {
-    // A trial that converges before k = 3 never meets the fault; every other one is an error.
-    if (r.outcome != experiment::Outcome::converged) {
+    INFO("trial " << r.trial << ": " << experiment::to_string(r.outcome) << " " << r.reason);
+    if (r.trial % 2 == 1) {
       CHECK(r.outcome == experiment::Outcome::error);
       CHECK(r.reason == "estimator exploded");
       CHECK(row_text(r).find(",error,") != std::string::npos);
+    } else {
+      // Gain 0.8 at dt 0.04 shrinks the error by about 3 % per iteration: 60 are not enough to converge.
+      CHECK(r.outcome == experiment::Outcome::max_iterations);
+      CHECK(r.iterations == 60);
     }
   }
 }

@@ -1,14 +1,18 @@
 // The hot loop allocates nothing: every operator new in the test binary is
 // counted, and so is every malloc (Eigen allocates through malloc); under
 // AddressSanitizer its allocator hooks count both. A window around
-// Trial::step() must see none.
+// Trial::step() must see none, for every estimator in the registry and every
+// interaction mode.
 #include <catch2/catch.hpp>
 
 #include <atomic>
 #include <cstdlib>
+#include <string>
+#include <vector>
 #include <new>
 
 #include "ibvs/config/config.hpp"
+#include "ibvs/estimation/registry.hpp"
 #include "ibvs/io/csv.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/trial.hpp"
@@ -93,15 +97,51 @@ TEST_CASE("the counter sees allocations (so the next test can fail)", "[alloc]")
   CHECK(g_allocations.load() - before >= 2);
 }
 
-TEST_CASE("Trial::step allocates nothing once running", "[alloc]") {
-  for (const char* est : {"true", "desired", "noisy"}) {
+namespace {
+
+/// The --set overrides each estimator needs besides its defaults: one entry per
+/// estimator whose table has a required key. Keys that make the hot loop do more
+/// (random modes, robust likelihoods) are set too. An estimator missing here
+/// with a required key fails the test below: add it.
+struct Minimal {
+  std::string_view estimator;
+  std::vector<std::string> sets;
+};
+const Minimal kMinimalKeys[] = {
+    {"constant", {"estimator.depth=0.8"}},
+    {"noisy", {"estimator.relative_error=0.1", "estimator.mode=random"}},
+    {"gpf", {"estimator.particles=64", "estimator.likelihood=robust"}},
+};
+
+/// The overrides for est, or a message naming its required keys when it needs some and has none.
+std::vector<std::string> sets_for(const ibvs::EstimatorInfo& est, std::string& missing) {
+  for (const Minimal& m : kMinimalKeys)
+    if (m.estimator == est.name) return m.sets;
+  for (const auto& k : est.keys())
+    if (k.default_json.empty()) missing += (missing.empty() ? "" : ", ") + k.name;
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("Trial::step allocates nothing once running, for every registered estimator and interaction", "[alloc]") {
+  // Every estimator of the registry, so that one added later is covered without an edit here.
+  REQUIRE(ibvs::all_estimators().size() >= 6);
+  for (const ibvs::EstimatorInfo* est : ibvs::all_estimators()) {
+    std::string missing;
+    const std::vector<std::string> extra = sets_for(*est, missing);
+    INFO("estimator " << est->name);
+    if (!missing.empty())
+      FAIL("estimator \"" << est->name << "\" has required keys (" << missing
+                           << ") and no entry in kMinimalKeys of tests/unit/test_no_alloc.cpp");
     for (const char* mode : {"current", "desired", "mean"}) {
-      INFO(est << " " << mode);
-      std::vector<std::string> sets = {std::string("estimator.type=") + est,
+      INFO("interaction " << mode);
+      std::vector<std::string> sets = {"estimator.type=\"" + std::string(est->name) + "\"",
                                        std::string("control.interaction=") + mode, "noise.pixel_sigma=0.5",
                                        "noise.velocity_sigma=[0.001, 0.05]", "noise.outlier_probability=0.01"};
-      if (std::string(est) == "noisy") sets.insert(sets.end(), {"estimator.relative_error=0.1", "estimator.mode=random"});
+      sets.insert(sets.end(), extra.begin(), extra.end());
       const ibvs::Config c = ibvs::config::load(ibvs::test::source_path("configs/visp-tutorial.json"), sets);
+      REQUIRE(c.estimator_type == est->name);
       ibvs::Workspace ws(c);
       FormatSink sink;
       // Outliers may end a trial early (feature lost): go on with the next

@@ -15,16 +15,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-/// Line and column (1-based) of a byte offset, for JSON syntax errors.
-std::pair<std::size_t, std::size_t> line_col(const std::string& text, std::size_t offset) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') ++line, col = 1;
-    else ++col;
-  }
-  return {line, col};
-}
-
 SE3 read_pose(const json* j, const std::string& path, Diagnostics& d) {
   if (!j) return {};  // missing: reported by the caller
   ObjectReader r(j, path, pose_keys(), d);
@@ -77,12 +67,24 @@ Points3 read_points(const json* j, Diagnostics& d) {
 
 /// Every point in front of the camera and inside the image at this pose.
 void check_visible(const Config& c, const SE3& cMo, const std::string& path, Diagnostics& d) {
+  if (!cMo.rotation().allFinite()) {
+    d.error(path, "the rotation is not a finite matrix: its angle is too large for double arithmetic");
+    return;
+  }
   for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
     const Vec3 X = cMo.act(c.points.col(i));
-    if (!(X.z() > kMinDepth)) {
+    const Vec2 uv = c.camera.to_pixel(X.head<2>() / X.z());
+    if (!X.allFinite() || (X.z() > kMinDepth && !uv.allFinite())) {
+      // Values near the largest double overflow in R X + t or in the projection:
+      // say so, rather than "behind the camera (Z = nan m)".
+      const Vec3 t = cMo.translation(), P = c.points.col(i);
+      d.error(path, fmt::format("point {} at this pose overflows double arithmetic (X = [{:.4g}, {:.4g}, {:.4g}] m, "
+                                "pixel ({:.4g}, {:.4g}), from translation [{:.4g}, {:.4g}, {:.4g}] and /points/{} = "
+                                "[{:.4g}, {:.4g}, {:.4g}]): expected magnitudes a camera can see",
+                                i, X.x(), X.y(), X.z(), uv.x(), uv.y(), t.x(), t.y(), t.z(), i, P.x(), P.y(), P.z()));
+    } else if (!(X.z() > kMinDepth)) {
       d.error(path, fmt::format("point {} is behind the camera at this pose (Z = {:.4g} m)", i, X.z()));
-    } else if (!c.camera.in_image(c.camera.to_pixel(X.head<2>() / X.z()))) {
-      const Vec2 uv = c.camera.to_pixel(X.head<2>() / X.z());
+    } else if (!c.camera.in_image(uv)) {
       d.error(path, fmt::format("point {} projects to ({:.1f}, {:.1f}) px, outside the {}x{} image", i,
                                 uv.x(), uv.y(), c.camera.width, c.camera.height));
     }
@@ -90,27 +92,6 @@ void check_visible(const Config& c, const SE3& cMo, const std::string& path, Dia
 }
 
 }  // namespace
-
-json read_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, {{"", "cannot open the file for reading"}});
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_json_text(ss.str(), path);
-}
-
-json parse_json_text(const std::string& text, const std::string& file) {
-  try {
-    return json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
-    const auto [line, col] = line_col(text, e.byte == 0 ? 0 : e.byte - 1);
-    std::string what = e.what();
-    if (auto p = what.find("parse error"); p != std::string::npos) what = what.substr(p);
-    throw ConfigError(file, {{"", fmt::format("line {}, column {}: malformed JSON ({})", line, col, what)}});
-  } catch (const json::exception& e) {  // e.g. a number too large for a double
-    throw ConfigError(file, {{"", fmt::format("malformed JSON: {}", e.what())}});
-  }
-}
 
 Config parse(const json& j, const std::string& file) {
   Diagnostics d;

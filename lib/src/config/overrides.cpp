@@ -5,12 +5,16 @@
 
 #include "ibvs/config/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
+#include "ibvs/config/json_text.hpp"
 
 namespace ibvs::config {
 
 void apply_override(nlohmann::json& j, std::string_view assignment, const std::string& file) {
+  // The user's own text, shortened: it may be anything, of any length.
+  const std::string shown =
+      assignment.size() > 80 ? std::string(assignment.substr(0, 77)) + "..." : std::string(assignment);
   auto fail = [&](const std::string& msg) {
-    throw ConfigError(file, {{"", fmt::format("--set {}: {}", assignment, msg)}});
+    throw ConfigError(file, {{"", fmt::format("--set {}: {}", shown, msg)}});
   };
   const auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) fail("expected PATH=VALUE, e.g. control.gain=0.8");
@@ -18,16 +22,19 @@ void apply_override(nlohmann::json& j, std::string_view assignment, const std::s
   const std::string text(assignment.substr(eq + 1));
 
   nlohmann::json value;
-  try {
-    value = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception&) {
-    value = text;  // not JSON (or a number out of range): a plain string
+  if (auto v = parse_json_value(text, file, fmt::format("--set {}", shown))) {
+    value = std::move(*v);
+  } else {
+    value = text;  // not JSON: a plain string
     try {
       (void)value.dump();  // JSON text must be UTF-8; the parser checks files, not this
     } catch (const nlohmann::json::exception&) {
       fail("VALUE is not valid UTF-8 text");
     }
   }
+
+  if (std::count(path.begin(), path.end(), '.') + 1 > kMaxJsonDepth)
+    fail(fmt::format("the path has more than {} keys (the nesting limit for JSON input)", kMaxJsonDepth));
 
   nlohmann::json* node = &j;
   std::size_t start = 0;

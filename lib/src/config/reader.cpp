@@ -1,8 +1,9 @@
 #include "ibvs/config/reader.hpp"
 
 #include <algorithm>
-#include <cassert>
+#include <stdexcept>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -64,9 +65,16 @@ ObjectReader::ObjectReader(const json* obj, std::string path, KeyTable table, Di
   }
 }
 
-const KeySpec& ObjectReader::spec(std::string_view key) const {
+const KeySpec& ObjectReader::spec(std::string_view key, std::optional<Kind> kind) const {
+  // A programming error (a reader asks for a key its table lacks), but one
+  // that must not become a null dereference in a Release build.
   const KeySpec* k = find_key(table_, key);
-  assert(k && "key read that is not in its table");
+  if (!k)
+    throw std::logic_error(fmt::format("config key \"{}\" is read but is not in the key table of {}", key,
+                                       path_.empty() ? "the top level" : path_));
+  if (kind && k->kind != *kind)
+    throw std::logic_error(fmt::format("config key {} is read as {} but its table says {}", path_of(key),
+                                       describe_type(KeySpec{"", *kind, "", ""}), describe_type(*k)));
   return *k;
 }
 
@@ -106,8 +114,7 @@ bool ObjectReader::check_number(const KeySpec& k, const json& v, double& out) {
 }
 
 double ObjectReader::number(std::string_view key) {
-  const KeySpec& k = spec(key);
-  assert(k.kind == Kind::number);
+  const KeySpec& k = spec(key, Kind::number);
   json storage;
   const json* v = value(k, storage);
   double x = 0;
@@ -117,8 +124,7 @@ double ObjectReader::number(std::string_view key) {
 }
 
 long long ObjectReader::integer(std::string_view key) {
-  const KeySpec& k = spec(key);
-  assert(k.kind == Kind::integer);
+  const KeySpec& k = spec(key, Kind::integer);
   json storage;
   const json* v = value(k, storage);
   json d = k.default_json.empty() ? json(0) : json::parse(k.default_json);

@@ -236,9 +236,20 @@ EstimatorFactory parse(config::ObjectReader& r) {
   return [p](const EstimatorSetup& s) { return std::make_unique<Gpf>(p, s); };
 }
 
+/// normals_ (3 M) and d0_, d1_, d2_, lw_, w_ (M each): 8 doubles per particle;
+/// per point a Gaussian3 and a few scalars.
+std::uint64_t state_bytes(const nlohmann::json& block, Eigen::Index n) {
+  const auto it = block.find("particles");
+  const double M = it != block.end() && it->is_number() ? it->get<double>()
+                                                        : std::stod(config::find_key(keys(), "particles")->default_json);
+  return static_cast<std::uint64_t>(8 * sizeof(double) * std::max(M, 0.0)) +
+         static_cast<std::uint64_t>(n) * (sizeof(Gaussian3) + 4 * sizeof(double));
+}
+
 }  // namespace
 
 namespace estimators {
-extern const EstimatorInfo gpf{"gpf", "Gaussian particle filter per point (the seed paper, section 4)", keys, parse};
+extern const EstimatorInfo gpf{"gpf", "Gaussian particle filter per point (the seed paper, section 4)", keys, parse,
+                               state_bytes};
 }
 }  // namespace ibvs

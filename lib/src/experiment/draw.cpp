@@ -13,6 +13,17 @@ bool possible_start(const Config& c, const Points3& P, const SE3& cMo, double ma
   const Pinhole& cam = c.camera;
   for (Eigen::Index i = 0; i < P.cols(); ++i) {
     const Vec3 X = cMo.act(P.col(i));
+    if (!X.allFinite() || !cam.to_pixel(X.head<2>() / X.z()).allFinite()) {
+      // Sigmas near the largest double overflow the perturbed pose: say so, not "Z = nan".
+      const MonteCarloParams& m = c.monte_carlo;
+      if (why)
+        *why = fmt::format("point {} at the drawn pose overflows double arithmetic (X = [{:.4g}, {:.4g}, {:.4g}] m): "
+                           "/monte_carlo sigmas too large (translation {:.4g}, {:.4g} m, rotation {:.4g}, {:.4g} rad, "
+                           "point {:.4g} m)",
+                           i, X.x(), X.y(), X.z(), m.initial_translation_sigma, m.desired_translation_sigma,
+                           m.initial_rotation_sigma, m.desired_rotation_sigma, m.point_sigma);
+      return false;
+    }
     if (!(X.z() > kMinDepth)) {
       if (why) *why = fmt::format("point {} behind the camera (Z = {:.4g} m)", i, X.z());
       return false;

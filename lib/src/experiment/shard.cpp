@@ -133,7 +133,12 @@ Manifest read_manifest(const fs::path& dir) {
   const fs::path p = dir / kManifestName;
   std::ifstream in(p, std::ios::binary);
   if (!in) throw io::OutputError(fmt::format("{}: cannot read it (is {} an mc or sweep output folder?)", p.string(), dir.string()));
-  const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  json j;
+  try {
+    j = config::read_json(p.string());  // the limits of every user JSON (config/json_text.hpp)
+  } catch (const config::ConfigError& e) {
+    throw io::OutputError(e.what());
+  }
   auto bad = [&](const std::string& what) {
     return io::OutputError(fmt::format("{}: {}", p.string(), what));
   };
@@ -162,7 +167,12 @@ std::optional<std::string> folder_config_hash(const fs::path& dir) {
   if (fs::exists(dir / kManifestName)) return read_manifest(dir).config_hash;
   std::ifstream in(dir / "summary.json", std::ios::binary);
   if (!in) return std::nullopt;
-  const json j = json::parse(in, nullptr, false);
+  json j;
+  try {
+    j = config::read_json((dir / "summary.json").string());
+  } catch (const config::ConfigError&) {
+    return std::nullopt;
+  }
   if (j.is_object() && j.contains("config_hash") && j["config_hash"].is_string()) return j["config_hash"].get<std::string>();
   return std::nullopt;
 }

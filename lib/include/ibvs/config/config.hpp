@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ibvs/camera/pinhole.hpp"
+#include "ibvs/config/json_text.hpp"
 #include "ibvs/control/control_law.hpp"
 #include "ibvs/estimation/registry.hpp"
 #include "ibvs/experiment/params.hpp"
@@ -44,12 +45,10 @@ struct Config {
 
 namespace config {
 
-/// Reads a file as JSON; malformed JSON becomes a ConfigError with line and column.
-nlohmann::json read_json(const std::string& path);
-/// The same for text already in memory; `file` names it in messages.
-nlohmann::json parse_json_text(const std::string& text, const std::string& file);
+// read_json and parse_json_text: ibvs/config/json_text.hpp.
 /// Applies one "a.b.c=VALUE" override; VALUE is parsed as JSON when it parses,
-/// else taken as a string. Throws ConfigError naming --set.
+/// else taken as a string (parse_json_value: the limits of JSON files apply).
+/// Throws ConfigError naming --set.
 void apply_override(nlohmann::json& j, std::string_view assignment, const std::string& file);
 /// Parses and validates everything; throws ConfigError listing every problem found.
 Config parse(const nlohmann::json& j, const std::string& file);

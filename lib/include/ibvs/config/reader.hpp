@@ -2,6 +2,7 @@
 // Reads one JSON object against its key table, recording every problem in
 // Diagnostics and returning the default so that reading goes on.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,7 +45,9 @@ class ObjectReader {
   void check_unknown();
 
  private:
-  const KeySpec& spec(std::string_view key) const;
+  /// The table entry of key; std::logic_error when the table lacks it or gives
+  /// another kind than `kind` (a bug in the caller, caught in Release builds too).
+  const KeySpec& spec(std::string_view key, std::optional<Kind> kind = std::nullopt) const;
   /// The value or the default; nullptr when required and absent (reported).
   const json* value(const KeySpec& k, json& storage);
   bool check_number(const KeySpec& k, const json& v, double& out);
