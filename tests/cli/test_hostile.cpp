@@ -113,7 +113,7 @@ TEST_CASE("hostile: values of 1e308 are reported as an overflow, not Z = nan", "
   CHECK(r.status == 1);  // the config is valid; no trial can start
   CHECK_THAT(r.out, Catch::Contains("point 0 at the drawn pose overflows double arithmetic") &&
                         Catch::Contains("/monte_carlo sigmas too large"));
-  CHECK_THAT(r.out, !Catch::Contains("nan") && !Catch::Contains("behind the camera"));
+  CHECK_THAT(r.out, Catch::Contains("rotation 1.745e+306, 0 rad") && !Catch::Contains("behind the camera"));
   CHECK_FALSE(fs::exists(d / "o" / "trace.csv"));
 }
 

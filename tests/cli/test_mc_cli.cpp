@@ -238,7 +238,7 @@ void interrupt_run(int signals) {
   // Far more trials than can run before the signal.
   const std::string cfg = d.write("c.json", kSmallMcConfig);
   const auto out = d / "o";
-  const pid_t pid = spawn_ibvs({"mc", cfg, "--trials", "100000000", "--threads", "2", "--traces", "--out", out.string()},
+  const pid_t pid = spawn_ibvs({"mc", cfg, "--trials", "100000000", "--threads", "2", "--traces", "--allow-large", "--out", out.string()},
                                d / "log.txt");
   // Rows are flushed about once a second; wait (bounded) for some to reach the temporary file.
   REQUIRE(wait_for([&] { return temp_trials_has_rows(out); }, std::chrono::seconds(60)));

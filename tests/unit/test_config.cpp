@@ -224,10 +224,15 @@ TEST_CASE("overrides with --set: JSON values, strings, nested paths, arrays", "[
   CHECK_THROWS_AS(ibvs::config::apply_override(j, "a..b=1", "c.json"), ConfigError);
 }
 
-TEST_CASE("a huge number from --set is a type error, not a crash", "[config]") {
+TEST_CASE("a huge number from --set is an error naming it, not a crash", "[config]") {
   json j = good();
-  ibvs::config::apply_override(j, "camera.fx=1e999", "c.json");
-  CHECK(reports(j, "/camera/fx", "expected a number"));
+  try {
+    ibvs::config::apply_override(j, "camera.fx=1e999", "c.json");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("--set camera.fx=1e999: number out of range"));
+  }
+  CHECK(j["camera"]["fx"] == 1000);  // unchanged
 }
 
 TEST_CASE("malformed JSON gives line and column", "[config]") {
