@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "ibvs/config/config.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/trial.hpp"
@@ -38,8 +39,9 @@ struct BatchOptions {
 int run_single(const std::string& file, const std::vector<std::string>& sets, const fs::path& dir, bool force,
                Brief& brief) {
   const Config cfg = config::load(file, sets);
-  io::ensure_directory(dir);
-  io::AtomicFile out(dir / "trace.csv", force);
+  experiment::ResultFolder folder(dir);  // locked for the run
+  folder.claim(force);
+  io::AtomicFile out(folder / "trace.csv", true);
   Workspace ws(cfg);
   const TrialSetup setup = TrialSetup::nominal(cfg);
   io::TraceCsvWriter writer(out, ws);

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "ibvs/config/config.hpp"
+#include "ibvs/config/diagnostics.hpp"
 #include "ibvs/experiment/study.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
@@ -50,10 +51,13 @@ void print_table(const Config& cfg, const experiment::StudyResult& r) {
 }  // namespace
 
 int run_mc(const McOptions& o, Brief* brief) {
-  std::vector<std::string> sets = o.sets;
-  if (o.trials > 0) sets.push_back(fmt::format("monte_carlo.trials={}", o.trials));
-  const Config cfg = config::load(o.config, sets);
-  Cluster cluster(o, cfg, {&cfg}, false);  // --shard, --resume, mpirun
+  auto manifest = resume_manifest(o, false);
+  std::string file;
+  nlohmann::json j = starting_config(o, manifest, file);
+  for (const auto& s : o.sets) config::apply_override(j, s, file);
+  if (o.trials > 0) config::apply_override(j, fmt::format("monte_carlo.trials={}", o.trials), file);
+  const Config cfg = config::parse(j, file);
+  Cluster cluster(o, cfg, {&cfg}, false, std::move(manifest));  // the folder, --shard, --resume, mpirun
   if (auto code = cluster.serve()) return *code;
   install_signal_handlers();
   if (auto code = cluster.run_shard()) return *code;
@@ -70,14 +74,15 @@ int run_mc(const McOptions& o, Brief* brief) {
     brief->kind = "mc";
     brief->text = fmt::format("{} trials, success {}{}", r.done, pct(r.cells[0].success_rate()), r.partial ? ", partial" : "");
   }
-  return study_exit_code("mc", r, so);
+  return run_exit_code("mc", r, cluster.folder());
 }
 
 void setup_mc(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<McOptions>();
   CLI::App* sub = app.add_subcommand("mc", "Monte Carlo trials in parallel -> DIR/trials.csv and DIR/summary.json");
-  sub->add_option("config", o->config, "Experiment config (JSON), with an optional monte_carlo block")
-      ->required()->check(CLI::ExistingFile);
+  sub->add_option("config", o->config,
+                  "Experiment config (JSON), with an optional monte_carlo block (not needed with --resume DIR)")
+      ->check(CLI::ExistingFile);
   add_study_options(sub, *o,
                     {"Number of trials (default: monte_carlo.trials, else 100)",
                      "OpenMP threads (default: OMP_NUM_THREADS or every core)",
@@ -90,7 +95,8 @@ void setup_mc(CLI::App& app, int& exit_code) {
       "trials.csv is byte-identical for any --threads: trial k draws only from the streams of (seed, k);\n"
       "`ibvs run CONFIG --trial K` replays trial K alone. Ctrl-C once: running trials finish, files are\n"
       "complete, summary.json says partial; twice: running trials stop at once (status interrupted).\n"
-      "Exit status: 0 done, 1 interrupted or failed, 2 bad command line, bad config or existing output.\n" +
+      "Exit status: 0 done; 1 the run started and did not finish (interrupted, a write failed, every trial\n"
+      "failed); 2 nothing was run (bad command line, bad config, output folder refused). docs/results.md.\n" +
       cluster_help());
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_mc(*o); }); });
 }

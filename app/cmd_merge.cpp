@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "ibvs/config/config.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/experiment/resume.hpp"
 #include "ibvs/experiment/shard.hpp"
 #include "ibvs/experiment/study.hpp"
@@ -32,8 +33,12 @@ struct MergeOptions {
 std::string command_of(const experiment::Manifest& m) { return m.kind == "sweep" ? "sweep" : "mc"; }
 
 int run_merge(const MergeOptions& o) {
+  std::error_code ec;
+  for (const auto& d : o.dirs)
+    if (fs::weakly_canonical(d, ec) == fs::weakly_canonical(o.out, ec))
+      throw io::OutputError(fmt::format("--out {} is one of the shard folders; merge into another folder", o.out));
   std::vector<experiment::Manifest> ms;
-  for (const auto& d : o.dirs) ms.push_back(experiment::read_manifest(d));
+  for (const auto& d : o.dirs) ms.push_back(experiment::read_manifest(d));  // checks its resolved config's hash
   const experiment::Manifest& first = ms[0];
   for (std::size_t i = 1; i < ms.size(); ++i) {
     if (ms[i].config_hash != first.config_hash)
@@ -57,20 +62,24 @@ int run_merge(const MergeOptions& o) {
   for (std::uint64_t k = 0; k < n; ++k)
     (by_index.count(k) ? given : missing) += fmt::format("{}{}/{}", (by_index.count(k) ? given : missing).empty() ? "" : ", ", k, n);
   if (!missing.empty())
-    throw io::OutputError(fmt::format("missing shard {} (given: {}); run ibvs {} {} --shard K/N for each and pass "
-                                      "its folder too",
-                                      missing, given, command_of(first), first.config_file));
+    throw io::OutputError(fmt::format("missing shard {} (given: {}); run {} {} CONFIG --shard K/N --out DIR for each "
+                                      "and pass its folder too",
+                                      missing, given, experiment::shell_word(experiment::command_name()),
+                                      command_of(first)));
 
   // Every shard complete, and holding only its own trials.
   std::vector<fs::path> files;
   for (const auto& [k, i] : by_index) {
     const fs::path trials = fs::path(o.dirs[i]) / "trials.csv";
     const experiment::Plan plan(ms[i].trials_per_cell, ms[i].shard);
-    const std::string finish = fmt::format("finish it with ibvs {} {} --shard {} --resume {}", command_of(ms[i]),
-                                           ms[i].config_file, experiment::to_string(ms[i].shard), o.dirs[i]);
+    const std::string finish =
+        fmt::format("finish it with\n  {} {} --resume {}", experiment::shell_word(experiment::command_name()),
+                    command_of(ms[i]), experiment::shell_word(o.dirs[i]));
     if (!fs::exists(trials))
       throw io::OutputError(fmt::format("{}: shard {} has no trials.csv (killed?); {}", o.dirs[i],
                                         experiment::to_string(ms[i].shard), finish));
+    // Its rows as the shard wrote them: the digest its manifest recorded when trials.csv was committed.
+    experiment::verify_rows(o.dirs[i], ms[i], true);
     const experiment::ExistingRows rows(plan, {trials}, first.kind == "sweep", true);
     if (rows.missing() > 0)
       throw io::OutputError(fmt::format("{}: shard {} holds {} of its {} trials; {}", o.dirs[i],
@@ -81,7 +90,7 @@ int run_merge(const MergeOptions& o) {
   // The config from the manifest: merging needs neither the config file nor its folder.
   const Config base = config::parse(first.resolved, first.config_file);
   if (io::config_hash(base.resolved) != first.config_hash)
-    throw io::OutputError(fmt::format("{}/manifest.json: its resolved_config does not hash to its config_hash {}",
+    throw io::OutputError(fmt::format("{}/manifest.json: its resolved_config does not read back to its config_hash {}",
                                       o.dirs[0], first.config_hash));
   const bool sweep = first.kind == "sweep";
   std::vector<experiment::Cell> cells;
@@ -97,14 +106,16 @@ int run_merge(const MergeOptions& o) {
                                       cfgs.size()));
   experiment::ExistingRows all(whole, files, sweep, true);
 
+  experiment::ResultFolder folder(o.out);  // locked while merging
+  folder.claim(o.force);
   experiment::StudyOptions so;
   so.out = o.out;
-  so.force = o.force;
+  so.folder = &folder;
   so.threads = 1;
   so.engine = experiment::replay_engine(whole, all);
+  so.manifest = experiment::make_manifest(base, cfgs, sweep, {});
   const experiment::StudyResult r =
       sweep ? experiment::run_sweep(base, cells, so) : experiment::run_monte_carlo(base, so);
-  experiment::write_manifest(o.out, experiment::make_manifest(base, cfgs, sweep, {}));
   if (!o.quiet) {
     std::string written;
     for (const auto& p : r.written) written += (written.empty() ? "" : ", ") + p.string();
@@ -128,9 +139,11 @@ void setup_merge(CLI::App& app, int& exit_code) {
       "  for k in 0 1 2 3; do ibvs mc CONFIG --shard $k/4 --out shards/$k; done\n"
       "  ibvs merge shards/0 shards/1 shards/2 shards/3 --out merged\n"
       "The same split as a Slurm job array: share/scripts/slurm-array.sh.\n"
-      "Checks that every folder is a shard of the same config (its hash), that none is missing, duplicated or\n"
-      "incomplete; the merged files equal those of the unsharded run (summary.json up to its timing fields).\n"
-      "Exit status: 0 merged, 2 shards that do not fit together, bad command line or existing output.");
+      "Checks that every folder is a shard of the same config (its hash), that none is missing, duplicated,\n"
+      "incomplete or edited (each trials.csv against the SHA-256 its manifest recorded); the merged files equal\n"
+      "those of the unsharded run (summary.json up to its timing fields). Folder rules: docs/results.md.\n"
+      "Exit status: 0 merged; 1 a write failed; 2 nothing merged (shards that do not fit together, bad command\n"
+      "line, output folder refused).");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_merge(*o); }); });
 }
 

@@ -13,6 +13,7 @@
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/experiment/draw.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "summary.hpp"
 #include "watch.hpp"
@@ -35,9 +36,9 @@ struct RunOptions {
 
 int run_run(const RunOptions& o) {
   const Config cfg = config::load(o.config, o.sets);
-  const auto dir = default_out_dir(o.config, o.out);
-  io::ensure_directory(dir);
-  io::AtomicFile out(dir / "trace.csv", o.force);
+  experiment::ResultFolder folder(default_out_dir(o.config, o.out));  // locked for the run
+  folder.claim(o.force);
+  io::AtomicFile out(folder / "trace.csv", true);
 
   Workspace ws(cfg);
   const TrialSetup setup = o.trial >= 0 ? experiment::trial_setup(cfg, static_cast<std::uint64_t>(o.trial))
@@ -49,7 +50,7 @@ int run_run(const RunOptions& o) {
   const TrialResult r = o.watch ? watch_trial(cfg, ws, setup, last, {color_enabled(stdout, o.no_color), o.speed})
                                : run_trial(cfg, ws, setup, &last, &stop_requested());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.commit();
+  out.commit();  // an interrupted trial (Ctrl-C, SIGTERM, SIGHUP, SIGQUIT) keeps its trace too
 
   if (!o.quiet) {
     RunSummary sum = make_run_summary(cfg, r, last, wall);
@@ -67,7 +68,7 @@ void setup_run(CLI::App& app, int& exit_code) {
   sub->add_option("config", o->config, "Experiment config (JSON)")->required()->check(CLI::ExistingFile);
   sub->add_option("-o,--out", o->out, "Output folder (default: results/<config name>)");
   sub->add_option("-s,--set", o->sets, "Override a config key, e.g. --set control.gain=0.8 (repeatable)");
-  sub->add_flag("-f,--force", o->force, "Overwrite an existing trace");
+  sub->add_flag("-f,--force", o->force, "Replace an earlier result in DIR (every file ibvs wrote there, nothing else)");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
   sub->add_option("--trial", o->trial, "Run trial K of `ibvs mc` on this config: its drawn start and its random stream (seed, K)")
       ->check(CLI::Range(0LL, static_cast<long long>(experiment::kMaxTrialIndex)));
@@ -82,7 +83,8 @@ void setup_run(CLI::App& app, int& exit_code) {
       "  ibvs run configs/visp-tutorial.json --set estimator.type=constant --set estimator.depth=0.75 --out /tmp/c\n"
       "  ibvs run configs/visp-tutorial.json --watch             # live view; --speed 4 plays 4x real time\n"
       "  NO_COLOR=1 ibvs run CONFIG                              # summary without colour (or --no-color)\n"
-      "Exit status: 0 done, 1 interrupted or failed, 2 bad command line, bad config or existing output.");
+      "Exit status: 0 done; 1 interrupted or a write failed; 2 nothing was run (bad command line, bad config,\n"
+      "output folder refused: an earlier result without --force, or another run using it). docs/results.md.");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_run(*o); }); });
 }
 

@@ -118,17 +118,19 @@ void print_table(const Config& base, const std::vector<experiment::Cell>& cells,
 }  // namespace
 
 int run_sweep(const SweepOptions& o, Brief* brief) {
-  json j = config::read_json(o.config);
-  for (const auto& s : o.sets) config::apply_override(j, s, o.config);
-  if (o.trials > 0) config::apply_override(j, fmt::format("monte_carlo.trials={}", o.trials), o.config);
-  merge_varies(j, o.varies, o.config);
-  const Config base = config::parse(j, o.config);
+  auto manifest = resume_manifest(o, true);
+  std::string file;
+  json j = starting_config(o, manifest, file);
+  for (const auto& s : o.sets) config::apply_override(j, s, file);
+  if (o.trials > 0) config::apply_override(j, fmt::format("monte_carlo.trials={}", o.trials), file);
+  merge_varies(j, o.varies, file);
+  const Config base = config::parse(j, file);
   if (base.sweep.axes.empty())
-    throw config::ConfigError(o.config, {{"/sweep", "nothing to vary: give --vary KEY=V1,V2,... or a sweep block"}});
+    throw config::ConfigError(file, {{"/sweep", "nothing to vary: give --vary KEY=V1,V2,... or a sweep block"}});
   const std::vector<experiment::Cell> cells = experiment::expand_sweep(base);
   std::vector<const Config*> cfgs;
   for (const auto& c : cells) cfgs.push_back(&c.cfg);
-  Cluster cluster(o, base, cfgs, true);  // --shard, --resume, mpirun
+  Cluster cluster(o, base, cfgs, true, std::move(manifest));  // the folder, --shard, --resume, mpirun
   if (auto code = cluster.serve()) return *code;
   install_signal_handlers();
   if (auto code = cluster.run_shard()) return *code;
@@ -149,14 +151,15 @@ int run_sweep(const SweepOptions& o, Brief* brief) {
                               pct(r.done ? static_cast<double>(r.successes) / static_cast<double>(r.done) : NAN),
                               r.partial ? ", partial" : "");
   }
-  return study_exit_code("sweep", r, so);
+  return run_exit_code("sweep", r, cluster.folder());
 }
 
 void setup_sweep(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<SweepOptions>();
   CLI::App* sub = app.add_subcommand("sweep", "A Monte Carlo run per cell of a parameter grid -> DIR/sweep.csv");
-  sub->add_option("config", o->config, "Experiment config (JSON), with optional monte_carlo and sweep blocks")
-      ->required()->check(CLI::ExistingFile);
+  sub->add_option("config", o->config,
+                  "Experiment config (JSON), with optional monte_carlo and sweep blocks (not needed with --resume DIR)")
+      ->check(CLI::ExistingFile);
   sub->add_option("--vary", o->varies,
                   "KEY=V1,V2,... : one axis of the grid (repeatable; replaces the sweep block's axis of that key). "
                   "Values are JSON when they parse, e.g. --vary 'estimator={\"type\":\"true\"},{\"type\":\"desired\"}'");
@@ -170,7 +173,8 @@ void setup_sweep(CLI::App& app, int& exit_code) {
       "  ibvs sweep configs/mc/estimator-sweep.json\n"
       "  ibvs sweep configs/mc/four-points-mc.json --vary noise.pixel_sigma=0,0.5,1 --vary control.gain=0.3,0.6\n"
       "Every cell uses the same seed (common random numbers); the first axis varies slowest.\n"
-      "Exit status: 0 done, 1 interrupted or failed, 2 bad command line, bad config or existing output.\n" +
+      "Exit status: 0 done; 1 the run started and did not finish (interrupted, a write failed, every trial\n"
+      "failed); 2 nothing was run (bad command line, bad config, output folder refused). docs/results.md.\n" +
       cluster_help());
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_sweep(*o); }); });
 }

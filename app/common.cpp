@@ -18,6 +18,9 @@ int guarded(const std::function<int()>& f) {
   } catch (const io::OutputError& e) {
     fmt::print(stderr, "ibvs: {}\n", e.what());
     return kBadInput;
+  } catch (const io::WriteError& e) {
+    fmt::print(stderr, "ibvs: {}\n", e.what());
+    return kFailure;
   } catch (const std::exception& e) {
     fmt::print(stderr, "ibvs: error: {}\n", e.what());
     return kFailure;
@@ -46,6 +49,8 @@ void install_signal_handlers() {
   (void)hard_stop();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);  // the terminal closed: commit the rows as for SIGTERM
+  std::signal(SIGQUIT, on_signal);
 }
 
 std::filesystem::path default_out_dir(const std::string& config_path, const std::string& out) {

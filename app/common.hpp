@@ -10,11 +10,12 @@ namespace ibvs::app {
 
 enum Exit : int { kOk = 0, kFailure = 1, kBadInput = 2 };
 
-/// Runs f, turning config and output problems into a message and exit 2, and
-/// any other exception into a message and exit 1.
+/// Runs f, turning config problems and refused output folders (nothing was
+/// run) into a message and exit 2, and a failed write after the run started
+/// (io::WriteError) or any other exception into a message and exit 1.
 int guarded(const std::function<int()>& f);
 
-/// Set by the first SIGINT/SIGTERM; the second sets hard_stop().
+/// Set by the first SIGINT, SIGTERM, SIGHUP or SIGQUIT; the second sets hard_stop().
 std::atomic<bool>& stop_requested();
 std::atomic<bool>& hard_stop();
 void install_signal_handlers();

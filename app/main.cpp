@@ -3,11 +3,13 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"ibvs: image-based visual servoing experiments with online depth estimation.\n"
                "Conventions and file formats: see README.md."};
   app.require_subcommand(1);
+  if (argc > 0) ibvs::experiment::set_command_name(argv[0]);  // the commands that messages suggest run this binary
   app.set_version_flag("--version", std::string(IBVS_VERSION));
   int exit_code = ibvs::app::kOk;
   ibvs::app::setup_run(app, exit_code);

@@ -16,7 +16,7 @@ namespace ibvs::app {
 class Progress;
 
 struct McOptions {
-  std::string config;
+  std::string config;   // empty with --resume DIR alone: the manifest's config
   std::string out;
   std::vector<std::string> sets;
   long long trials = 0;  // 0: monte_carlo.trials of the config
@@ -53,8 +53,10 @@ struct StudyHelp {
 void add_study_options(CLI::App* sub, McOptions& o, const StudyHelp& help);
 /// The run options of the command line, reporting each row to bar.
 experiment::StudyOptions study_options(const McOptions& o, Progress& bar);
-/// kOk, or kFailure with a message on stderr when the run was interrupted.
-int study_exit_code(const char* command, const experiment::StudyResult& r, const experiment::StudyOptions& so);
+/// The exit status of a run that started: kOk, or kFailure with a message on
+/// stderr (printed with --quiet too) when it was interrupted (naming the
+/// command that finishes it) or when every trial failed (status error).
+int run_exit_code(const std::string& what, const experiment::RunTally& r, const experiment::ResultFolder& folder);
 
 /// Splits "V1,V2,..." at the commas outside brackets, braces and quotes.
 std::vector<std::string> split_values(const std::string& text);

@@ -15,14 +15,14 @@ void add_study_options(CLI::App* sub, McOptions& o, const StudyHelp& help) {
   sub->add_option("-o,--out", o.out, "Output folder (default: results/<config name>)");
   sub->add_option("-s,--set", o.sets, help.set);
   sub->add_flag("--traces", o.traces, help.traces);
-  sub->add_flag("-f,--force", o.force, "Overwrite existing results in DIR");
+  sub->add_flag("-f,--force", o.force, "Replace an earlier result in DIR (every file ibvs wrote there, nothing else)");
   sub->add_flag("-q,--quiet", o.quiet, "No progress line and no table");
   add_cluster_options(sub, o);
 }
 
 experiment::StudyOptions study_options(const McOptions& o, Progress& bar) {
   experiment::StudyOptions so;
-  so.out = default_out_dir(o.config, o.out);
+  so.out = default_out_dir(o.config, o.out);  // the Cluster sets the folder (prepare)
   so.force = o.force;
   so.traces = o.traces;
   so.threads = o.threads;
@@ -32,11 +32,19 @@ experiment::StudyOptions study_options(const McOptions& o, Progress& bar) {
   return so;
 }
 
-int study_exit_code(const char* command, const experiment::StudyResult& r, const experiment::StudyOptions& so) {
-  if (!r.partial) return kOk;
-  fmt::print(stderr, "ibvs {}: interrupted after {} of {} trials; {} is marked partial\n", command, r.done, r.total,
-             (so.out / "summary.json").string());
-  return kFailure;
+int run_exit_code(const std::string& what, const experiment::RunTally& r, const experiment::ResultFolder& folder) {
+  if (r.partial) {
+    const std::string cmd = folder.resume_command();
+    fmt::print(stderr, "ibvs {}: interrupted after {} of {} trials; the rows are kept in {}{}\n", what, r.done, r.total,
+               folder.dir().string(), cmd.empty() ? "" : "; finish the run with\n  " + cmd);
+    return kFailure;
+  }
+  if (r.done > 0 && r.errors == r.done) {
+    fmt::print(stderr, "ibvs {}: every one of the {} trials failed (status error), the first with: {}\n", what, r.done,
+               r.first_error);
+    return kFailure;
+  }
+  return kOk;
 }
 
 }  // namespace ibvs::app

@@ -71,7 +71,8 @@ extern "C" void on_tstp(int) {
   g_redraw = 1;
 }
 
-constexpr std::array kFatal = {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL, SIGQUIT, SIGHUP};
+// Not SIGHUP and SIGQUIT: like SIGINT they stop the trial (common.cpp), and the trace is committed.
+constexpr std::array kFatal = {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL};
 
 /// Non-canonical, no-echo input (signals stay on, so Ctrl-C still reaches the
 /// SIGINT handler), cursor hidden; the destructor undoes both.

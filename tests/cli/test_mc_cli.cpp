@@ -192,7 +192,7 @@ TEST_CASE("mc: existing results are kept without --force, and bad input exits 2"
   const std::string before = read_file(d / "o/trials.csv");
   const auto again = run_ibvs("mc " + q(cfg) + " -q --trials 5 --out " + q(d / "o"));
   CHECK(again.status == 2);
-  CHECK_THAT(again.out, Catch::Contains("exists; pass --force"));
+  CHECK_THAT(again.out, Catch::Contains("holds the results of an earlier run") && Catch::Contains("pass --force"));
   CHECK(read_file(d / "o/trials.csv") == before);
   CHECK(run_ibvs("mc " + q(cfg) + " -q --trials 5 --force --out " + q(d / "o")).status == 0);
   CHECK(parse_csv(read_file(d / "o/trials.csv")).size() == 6);
@@ -215,7 +215,8 @@ TEST_CASE("mc: --traces writes one trace per trial, and an impossible start is a
   }
   const auto r = run_ibvs("mc " + q(cfg) + " -q --trials 2 --set monte_carlo.image_margin_px=300 "
                           "--set monte_carlo.max_redraws=4 --out " + q(d / "e"));
-  CHECK(r.status == 0);
+  CHECK(r.status == 1);  // every trial failed: the run did not do what was asked
+  CHECK_THAT(r.out, Catch::Contains("every one of the 2 trials failed"));
   const Table e = parse_csv(read_file(d / "e/trials.csv"));
   CHECK(e[1][2] == "error");
   CHECK(e[1][column(e, "redraws")] == "4");
@@ -264,7 +265,7 @@ void interrupt_run(int signals) {
     ++traces;
   }
   CHECK(traces == t.size() - 1);
-  CHECK_THAT(read_file(d / "log.txt"), Catch::Contains("marked partial"));
+  CHECK_THAT(read_file(d / "log.txt"), Catch::Contains("interrupted after") && Catch::Contains("--resume"));
 }
 
 }  // namespace

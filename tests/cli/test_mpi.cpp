@@ -97,6 +97,6 @@ TEST_CASE("mpi: resume and shards work under mpirun too, and rank 0's refusals s
   // Existing output: rank 0 refuses (exit 2) and the other rank stops instead of waiting for work.
   r = run_shell_closed(mpirun(2) + "mc " + cfg + " --threads 1 -q --out " + q(d / "ref"));
   CHECK(r.status == 2);
-  CHECK_THAT(r.out, Catch::Contains("exists"));
+  CHECK_THAT(r.out, Catch::Contains("holds the results of an earlier run"));
 #endif
 }

@@ -19,10 +19,17 @@ std::string cut_rows(const std::string& text, std::size_t rows, std::size_t extr
   return text.substr(0, at + 1 + extra);
 }
 
+/// ref's manifest as the run wrote it when it started: no rows recorded yet.
+void copy_start_manifest(const std::filesystem::path& ref, const std::filesystem::path& dir) {
+  json m = json::parse(read_file(ref / "manifest.json"));
+  m["rows"] = nullptr;
+  std::ofstream(dir / "manifest.json", std::ios::binary) << m.dump(2) << "\n";
+}
+
 /// The folder a run killed after `rows` rows leaves: its manifest and a temporary trials file.
 void fake_killed_run(const std::filesystem::path& ref, const std::filesystem::path& dir, std::size_t rows) {
   std::filesystem::create_directories(dir);
-  std::filesystem::copy_file(ref / "manifest.json", dir / "manifest.json");
+  copy_start_manifest(ref, dir);
   std::ofstream(dir / "trials.csv.tmp.99999", std::ios::binary) << cut_rows(read_file(ref / "trials.csv"), rows, 17);
 }
 
@@ -103,7 +110,7 @@ TEST_CASE("resume: an interrupted sweep (Ctrl-C leaves trials.csv and a partial 
   REQUIRE(run_ibvs(args + " --out " + q(d / "ref")).status == 0);
   const auto dir = d / "o";
   std::filesystem::create_directories(dir);
-  std::filesystem::copy_file(d / "ref" / "manifest.json", dir / "manifest.json");
+  copy_start_manifest(d / "ref", dir);
   d.write("o/trials.csv", cut_rows(read_file(d / "ref" / "trials.csv"), 9, 0));  // whole rows only
   const RunResult r = run_ibvs(args + " --resume " + q(dir));
   INFO(r.out);
@@ -120,7 +127,8 @@ TEST_CASE("resume: refuses a folder of another config, or one that does not say 
 
   RunResult r = run_ibvs("mc " + cfg + " --set control.gain=1.2 --resume " + q(d / "o"));
   CHECK(r.status == 2);
-  CHECK_THAT(r.out, Catch::Contains("config hash") && Catch::Contains("refusing"));
+  CHECK_THAT(r.out, Catch::Contains("another config (/control/gain: 1.5 in its run, 1.2 in this command)") &&
+                        Catch::Contains("refusing"));
   r = run_ibvs("mc " + cfg + " --trials 30 --resume " + q(d / "o"));  // more trials is another config too
   CHECK(r.status == 2);
   r = run_ibvs("sweep " + cfg + " --vary control.gain=1,2 --resume " + q(d / "o"));
@@ -131,7 +139,7 @@ TEST_CASE("resume: refuses a folder of another config, or one that does not say 
   std::filesystem::remove(d / "o" / "manifest.json");
   r = run_ibvs("mc " + cfg + " --resume " + q(d / "o"));
   CHECK(r.status == 2);
-  CHECK_THAT(r.out, Catch::Contains("neither manifest.json nor summary.json"));
+  CHECK_THAT(r.out, Catch::Contains("there is no manifest.json"));
 }
 
 TEST_CASE("resume: a failed shard is finished in place and then merges", "[resume][shard]") {
@@ -169,7 +177,7 @@ TEST_CASE("resume: rows with status interrupted (a second Ctrl-C) are run again"
     text.replace(status, end - status, "interrupted");
   }
   std::filesystem::create_directories(d / "o");
-  std::filesystem::copy_file(d / "ref" / "manifest.json", d / "o" / "manifest.json");
+  copy_start_manifest(d / "ref", d / "o");
   d.write("o/trials.csv", text);
   const RunResult r = run_ibvs("mc " + cfg + " --threads 2 --resume " + q(d / "o"));
   INFO(r.out);

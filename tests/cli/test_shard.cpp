@@ -103,13 +103,18 @@ TEST_CASE("shard: merge refuses mixed configs, missing, duplicated and unfinishe
   CHECK(r.status == 2);
   CHECK_THAT(r.out, Catch::Contains("shard 1/3 is given twice") && Catch::Contains("a1copy"));
 
-  // A shard cut short (one row and a half of the next kept): merge says how to finish it.
+  // A shard interrupted after one row (its manifest records that row and says incomplete): merge says how to finish it.
   const std::string text = read_file(d / "a2" / "trials.csv");
-  const auto cut = text.find('\n', text.find('\n') + 1) + 20;
+  const auto cut = text.find('\n', text.find('\n') + 1) + 1;
   d.write("a2/trials.csv", text.substr(0, cut));
+  const RunResult sum = run_shell("sha256sum " + q(d / "a2" / "trials.csv"));
+  REQUIRE(sum.status == 0);
+  json m2 = json::parse(read_file(d / "a2" / "manifest.json"));
+  m2["rows"] = {{"file", "trials.csv"}, {"count", 1}, {"sha256", sum.out.substr(0, 64)}, {"complete", false}};
+  d.write("a2/manifest.json", m2.dump(2));
   r = merge(q(d / "a0") + " " + q(d / "a1") + " " + q(d / "a2"));
   CHECK(r.status == 2);
-  CHECK_THAT(r.out, Catch::Contains("holds 1 of its 2 trials") && Catch::Contains("--shard 2/3 --resume"));
+  CHECK_THAT(r.out, Catch::Contains("holds 1 of its 2 trials") && Catch::Contains(" mc --resume "));
   CHECK_FALSE(std::filesystem::exists(d / "m" / "trials.csv"));
 
   // A folder that is no shard at all.

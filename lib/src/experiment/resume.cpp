@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "ibvs/experiment/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trials_csv.hpp"
 
@@ -233,38 +234,20 @@ Engine replay_engine(const Plan& plan, ExistingRows& rows) {
 
 Engine local_engine() { return Engine(&run_jobs); }
 
-std::vector<fs::path> row_files(const fs::path& dir) {
-  std::vector<fs::path> files;
-  if (fs::exists(dir / "trials.csv")) files.push_back(dir / "trials.csv");
-  std::vector<fs::path> tmp;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().filename().string().starts_with("trials.csv.tmp.")) tmp.push_back(e.path());
-  std::sort(tmp.begin(), tmp.end());
-  files.insert(files.end(), tmp.begin(), tmp.end());
-  return files;
-}
-
-void remove_stale_row_files(const fs::path& dir) {
-  std::error_code ec;
-  for (const auto& f : row_files(dir))
-    if (f.filename() != "trials.csv") fs::remove(f, ec);
-}
-
 ShardRunResult run_shard(const std::vector<const Config*>& cells, bool sweep, const Plan& plan, const Manifest& m,
                          const ShardRunOptions& o, const Engine& engine) {
-  io::ensure_directory(o.out);
-  if (!o.force)
-    for (const char* f : {"trials.csv", kManifestName})
-      if (fs::exists(o.out / f))
-        throw io::OutputError(fmt::format("{} exists; pass --force to overwrite it, or --resume {} to finish it",
-                                          (o.out / f).string(), o.out.string()));
-  write_manifest(o.out, m);
-
+  ResultFolder& folder = *o.folder;
+  folder.set_kind(m.kind);
+  write_manifest(folder.dir(), m);
+  ShardRunOptions so = o;
+  so.out = folder.dir();
   ShardRunResult res;
   res.cells.resize(cells.size());
   res.total = plan.size();
-  stream_rows(engine, cells, plan.jobs(), o, sweep, res);
+  stream_rows(engine, cells, plan.jobs(), so, sweep, res);
+  Manifest done = m;
+  done.rows = RowsRecord{res.done, res.rows_sha256, !res.partial};
+  write_committed(folder, [&] { write_manifest(folder.dir(), done); }, res.done);
   return res;
 }
 

@@ -7,6 +7,7 @@
 
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/io/atomic_file.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/io/summary.hpp"
 #include "ibvs/io/trials_csv.hpp"
 #include "ibvs/experiment/runner.hpp"
@@ -56,30 +57,24 @@ std::vector<Cell> expand_sweep(const Config& base) {
 
 namespace {
 
-bool is_trace_name(const std::string& name) {
-  return name.ends_with(".csv") && (name.starts_with("trial_") || name.starts_with("cell_"));
-}
-
-/// Refuses before any work when results exist (unless force), and clears
-/// stale traces of ours when forced.
-void prepare_out(const StudyOptions& o, const std::vector<std::string>& files) {
-  io::ensure_directory(o.out);
-  if (!o.force)
-    for (const auto& f : files)
-      if (fs::exists(o.out / f))
-        throw io::OutputError(fmt::format("{} exists; pass --force to overwrite it", (o.out / f).string()));
-  const fs::path traces = o.out / "traces";
-  if (!o.traces || !fs::exists(traces)) return;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(traces, ec)) {
-    if (!is_trace_name(e.path().filename().string())) continue;
-    if (!o.force) throw io::OutputError(fmt::format("{} holds traces; pass --force to overwrite them", traces.string()));
-    fs::remove(e.path(), ec);
+/// The folder of a study: the caller's (o.folder), else o.out taken and claimed here.
+struct Folder {
+  explicit Folder(const StudyOptions& o) {
+    if (o.folder) {
+      f = o.folder;
+    } else {
+      own.emplace(o.out);
+      own->claim(o.force);
+      f = &*own;
+    }
   }
-}
+  ResultFolder* f;
+  std::optional<ResultFolder> own;
+};
 
-/// Runs every trial of every cell into DIR/trials.csv and fills the statistics.
-StudyResult run_cells(const std::vector<const Config*>& cfgs, const StudyOptions& o, bool sweep) {
+/// Runs every trial of every cell into DIR/trials.csv and fills the statistics;
+/// the manifest before the first trial and, with the rows' digest, after the last.
+StudyResult run_cells(const std::vector<const Config*>& cfgs, StudyOptions o, ResultFolder& folder, Manifest m) {
   StudyResult res;
   res.cells.resize(cfgs.size());
   JobList jobs;
@@ -88,8 +83,13 @@ StudyResult run_cells(const std::vector<const Config*>& cfgs, const StudyOptions
     res.total += cfgs[c]->monte_carlo.trials;
     jobs.add(static_cast<std::uint32_t>(c), 0, cfgs[c]->monte_carlo.trials);
   }
-
-  res.written.push_back(stream_rows(o.engine ? o.engine : Engine(&run_jobs), cfgs, jobs, o, sweep, res));
+  folder.set_kind(m.kind);
+  o.folder = &folder;
+  o.out = folder.dir();
+  write_manifest(folder.dir(), m);  // says which config the rows belong to even when the run is killed
+  res.written.push_back(stream_rows(o.engine ? o.engine : Engine(&run_jobs), cfgs, jobs, o, m.kind == "sweep", res));
+  m.rows = RowsRecord{res.done, res.rows_sha256, !res.partial};
+  write_committed(folder, [&] { write_manifest(folder.dir(), m); }, res.done);
   return res;
 }
 
@@ -105,35 +105,39 @@ json run_info(const Config& c, const StudyResult& r, const char* kind) {
           {"trials_per_second", r.wall_s > 0 ? json(static_cast<double>(r.done) / r.wall_s) : json(nullptr)}};
 }
 
-void write_json(const fs::path& p, const json& j, StudyResult& r) {
-  io::AtomicFile f(p, true);  // existence was checked before the run
-  f.write(j.dump(2));
-  f.write("\n");
-  f.commit();
-  r.written.push_back(p);
+void write_json(const ResultFolder& folder, const char* name, const json& j, StudyResult& r) {
+  write_committed(folder, [&] { folder.write_file(name, j.dump(2) + "\n"); }, r.done);
+  r.written.push_back(folder / name);
 }
 
 }  // namespace
 
+void write_committed(const ResultFolder& folder, const std::function<void()>& write, std::uint64_t rows) {
+  try {
+    write();
+  } catch (const io::WriteError& e) {
+    throw io::WriteError(fmt::format("{}; {}", e.what(), folder.finish_hint(rows, folder / "trials.csv")));
+  }
+}
+
 StudyResult run_monte_carlo(const Config& c, const StudyOptions& o) {
-  prepare_out(o, {"trials.csv", "summary.json"});
-  StudyResult r = run_cells({&c}, o, false);
+  Folder folder(o);
+  StudyResult r = run_cells({&c}, o, *folder.f, o.manifest ? *o.manifest : make_manifest(c, {&c}, false, {}));
   json j = run_info(c, r, "monte_carlo");
   j["estimator"] = c.estimator_type;
   j.update(io::cell_summary_json(r.cells[0], r.requested[0]));
-  write_json(o.out / "summary.json", j, r);
+  write_json(*folder.f, "summary.json", j, r);
   return r;
 }
 
 StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const StudyOptions& o) {
-  prepare_out(o, {"trials.csv", "sweep.csv", "summary.json"});
+  Folder folder(o);
   std::vector<const Config*> cfgs;
   for (const auto& c : cells) cfgs.push_back(&c.cfg);
-  StudyResult r = run_cells(cfgs, o, true);
+  StudyResult r = run_cells(cfgs, o, *folder.f, o.manifest ? *o.manifest : make_manifest(base, cfgs, true, {}));
 
   const auto& axes = base.sweep.axes;
-  io::AtomicFile csv(o.out / "sweep.csv", true);
-  csv.write(io::sweep_header(axes));
+  std::string csv = io::sweep_header(axes);
   io::CsvRow row;
   json j = run_info(base, r, "sweep");
   j["trials_requested"] = r.total;
@@ -143,7 +147,7 @@ StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const 
   j["cells"] = json::array();
   for (std::size_t c = 0; c < cells.size(); ++c) {
     io::format_sweep_row(c, cells[c].values, cells[c].cfg.estimator_type, r.cells[c], r.requested[c], row);
-    csv.write(row.end());
+    csv += row.end();
     json values = json::object();
     for (std::size_t a = 0; a < axes.size(); ++a) values[axes[a].key] = cells[c].values[a];
     json cj = {{"cell", c}, {"values", values}, {"estimator", cells[c].cfg.estimator_type},
@@ -151,9 +155,9 @@ StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const 
     cj.update(io::cell_summary_json(r.cells[c], r.requested[c]));
     j["cells"].push_back(std::move(cj));
   }
-  csv.commit();
-  r.written.push_back(csv.path());
-  write_json(o.out / "summary.json", j, r);
+  write_committed(*folder.f, [&] { folder.f->write_file("sweep.csv", csv); }, r.done);
+  r.written.push_back(*folder.f / "sweep.csv");
+  write_json(*folder.f, "summary.json", j, r);
   return r;
 }
 

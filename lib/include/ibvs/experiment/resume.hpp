@@ -41,7 +41,7 @@ class TrialsReader {
   std::filesystem::path path_;
   std::ifstream in_;
   bool sweep_, partial_ = false;
-  std::uint64_t line_ = 1, next_line_ = 2;
+  std::uint64_t line_ = 1, next_line_ = 1;  // the header is line 1
   std::string text_;
   std::vector<std::string> fields_;
   io::CsvRow check_;
@@ -93,20 +93,15 @@ Engine replay_engine(const Plan& plan, ExistingRows& rows);
 /// run_jobs as an Engine.
 Engine local_engine();
 
-/// The files of DIR that may hold rows: trials.csv and the temporary
-/// trials.csv.tmp.PID a killed run leaves.
-std::vector<std::filesystem::path> row_files(const std::filesystem::path& dir);
-/// Removes DIR's trials.csv.tmp.* files (after a resume has written trials.csv).
-void remove_stale_row_files(const std::filesystem::path& dir);
-
-/// force also replaces DIR/trials.csv (resume sets it: the old rows are read
-/// first); traces are named as an unsharded run names them.
+/// The folder (o.folder) is taken and claimed by the caller (result_folder.hpp);
+/// traces are named as an unsharded run names them.
 using ShardRunOptions = RunOptions;
 using ShardRunResult = RunTally;
 
-/// One shard of a run into DIR: trials.csv holding the shard's rows in
+/// One shard of a run into o.folder: trials.csv holding the shard's rows in
 /// output order (same header and row format as an unsharded run) and
-/// manifest.json. Throws io::OutputError when results exist and !force.
+/// manifest.json (written first, and again with the rows' digest at the end).
+/// A write that fails throws io::WriteError saying how to finish.
 ShardRunResult run_shard(const std::vector<const Config*>& cells, bool sweep, const Plan& plan, const Manifest& m,
                          const ShardRunOptions& o, const Engine& engine);
 

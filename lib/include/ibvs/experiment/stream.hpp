@@ -10,12 +10,15 @@
 #include <vector>
 
 #include "ibvs/experiment/engine.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/experiment/stats.hpp"
 
 namespace ibvs::experiment {
 
 struct RunOptions {
   std::filesystem::path out;
+  /// The folder out names, taken (locked and claimed) by the caller: see result_folder.hpp.
+  ResultFolder* folder = nullptr;
   bool force = false;   // replace existing results
   bool traces = false;  // also DIR/traces/trial_NNNNN.csv (cell_CCC_trial_NNNNN.csv in a sweep)
   int threads = 0;      // 0: OpenMP's default
@@ -32,13 +35,18 @@ struct RunTally {
   bool partial = false;  // stopped before every trial had its verdict
   double wall_s = 0;
   int threads = 1;
+  std::uint64_t errors = 0;       // rows with status error (the trial could not run)
+  std::string first_error;        // the reason of the first of them
+  std::string rows_sha256;        // of trials.csv as committed (io/sha256.hpp)
 };
 
-/// Runs `jobs` with `engine` into o.out/trials.csv (replaced only if o.force):
-/// the header, then each row as it comes (flushed about once a second, so a
-/// killed run leaves its rows), tallied into res (cells sized and total set by
-/// the caller); then commits the file and sets partial, wall_s and threads.
-/// Returns the path written.
+/// Runs `jobs` with `engine` into o.folder's trials.csv: the header, then each
+/// row as it comes into a temporary file (flushed about once a second, so a
+/// killed run leaves its rows; never deleted on failure once it holds a row),
+/// tallied into res (cells sized and total set by the caller); then commits
+/// the file and sets partial, wall_s, threads and rows_sha256. A write that
+/// fails throws io::WriteError saying how many rows are kept where, and the
+/// command that finishes the run. Returns the path written.
 std::filesystem::path stream_rows(const Engine& engine, std::span<const Config* const> cells, const JobList& jobs,
                                   const RunOptions& o, bool sweep, RunTally& res);
 

@@ -5,12 +5,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "ibvs/config/config.hpp"
 #include "ibvs/experiment/engine.hpp"
+#include "ibvs/experiment/shard.hpp"
 #include "ibvs/experiment/stats.hpp"
 #include "ibvs/experiment/stream.hpp"
 
@@ -32,6 +34,9 @@ std::string describe_cell(const std::vector<SweepAxis>& axes, const std::vector<
 struct StudyOptions : RunOptions {
   /// Runs the jobs in place of run_jobs (MPI ranks, resume, merge: see resume.hpp); empty: run_jobs.
   Engine engine;
+  /// Written to DIR/manifest.json before the first trial, and again with the
+  /// digest of the rows once trials.csv is committed. Empty: make_manifest of the run.
+  std::optional<Manifest> manifest;
 };
 
 struct StudyResult : RunTally {
@@ -39,11 +44,17 @@ struct StudyResult : RunTally {
   std::vector<std::filesystem::path> written;
 };
 
-/// `ibvs mc`: DIR/trials.csv and DIR/summary.json. Throws io::OutputError when
-/// results exist and !force (before running anything).
+/// `ibvs mc`: DIR/manifest.json, DIR/trials.csv and DIR/summary.json into
+/// o.folder (locked and claimed by the caller; when null, o.out is taken and
+/// claimed here with o.force: io::OutputError before anything ran). A write
+/// that fails throws io::WriteError saying what is kept and how to finish.
 StudyResult run_monte_carlo(const Config& c, const StudyOptions& o);
 /// `ibvs sweep`: DIR/trials.csv (with a cell column), DIR/sweep.csv, DIR/summary.json;
 /// all trials of all cells share one pool of threads.
 StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const StudyOptions& o);
+
+/// Runs write() (a file committed after the rows), adding to an io::WriteError
+/// that the rows are kept and the command that finishes the run.
+void write_committed(const ResultFolder& folder, const std::function<void()>& write, std::uint64_t rows);
 
 }  // namespace ibvs::experiment
