@@ -319,7 +319,7 @@ TEST_CASE("folder: exit status by class: 0 done, 2 nothing run, 1 started and no
   CHECK_FALSE(fs::exists(d / "b" / "trials.csv"));
   CHECK(run_ibvs("mc " + q(cfg) + " --trials 3 -q --out " + q(d / "a")).status == 2);
   // 1: every trial failed (no possible start within the draws), said even with -q.
-  const RunResult f = run_ibvs("mc " + q(cfg) + " --trials 4 -q --set monte_carlo.initial_translation_sigma=5 "
+  const RunResult f = run_ibvs("mc " + q(cfg) + " --trials 4 -q --set monte_carlo.image_margin_px=300 "
                                "--set monte_carlo.max_redraws=1 --out " + q(d / "f"));
   INFO(f.out);
   CHECK(f.status == 1);
