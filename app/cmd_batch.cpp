@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "ibvs/config/config.hpp"
+#include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/footprint.hpp"
@@ -40,8 +41,9 @@ int run_single(const std::string& file, const std::vector<std::string>& sets, co
                Brief& brief) {
   const Config cfg = config::load(file, sets);
   check_footprint(cfg, {.threads = 1, .traces = true, .keep_trial_stats = false}, file, false);
-  io::ensure_directory(dir);
-  io::AtomicFile out(dir / "trace.csv", force);
+  experiment::ResultFolder folder(dir);  // locked for the run
+  folder.claim(force);
+  io::AtomicFile out(folder / "trace.csv", true);
   Workspace ws(cfg);
   const TrialSetup setup = TrialSetup::nominal(cfg);
   io::TraceCsvWriter writer(out, ws);
