@@ -57,7 +57,7 @@ TEST_CASE("bad configs exit 2, name file and key path, write nothing", "[cli]") 
       {"initial_pose.translation=[0,0,-1]", "/initial_pose", "behind the camera"},
       {"initial_pose.rpy_deg=[0,0,0]", "/initial_pose", "exactly one of"},
       {"estimator.type=gfp", "/estimator/type", "unknown estimator"},
-      {"camera.fx=1e999", "/camera/fx", "expected a number"},
+      {"camera.fx=1e999", "/camera/fx", "number out of range"},
   };
   for (const auto& c : cases) {
     INFO(c.set);

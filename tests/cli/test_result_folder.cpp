@@ -88,7 +88,7 @@ std::string with_field(const std::string& row, std::size_t field, const std::str
 
 }  // namespace
 
-TEST_CASE("folder: a second mc into a folder in use is refused with the holder's pid; the first's results are intact",
+TEST_CASE("folder: a second mc into a folder in use is refused with the holder's pid, and the first's results are intact",
           "[folder]") {
   TempDir d;
   const std::string cfg = d.write("c.json", kSmallMcConfig);
@@ -190,7 +190,7 @@ TEST_CASE("folder: a name of ours that is not a file, and a dangling --out link,
   CHECK_THAT(l.out, Catch::Contains("is a symbolic link to") && Catch::Contains("which does not exist"));
 }
 
-TEST_CASE("folder: merge refuses an edited shard row or an edited manifest; resume refuses them too", "[folder][shard]") {
+TEST_CASE("folder: merge refuses an edited shard row or an edited manifest, and resume refuses them too", "[folder][shard]") {
   TempDir d;
   const std::string cfg = d.write("c.json", kSmallMcConfig);
   for (const char* k : {"0", "1"})
@@ -238,7 +238,7 @@ TEST_CASE("folder: merge refuses an edited shard row or an edited manifest; resu
   REQUIRE(run_ibvs("merge " + q(d / "s0") + " " + q(d / "s1") + " --out " + q(d / "m")).status == 0);
 }
 
-TEST_CASE("folder: --resume DIR alone takes the config from the manifest; a CONFIG given must match", "[folder][resume]") {
+TEST_CASE("folder: --resume DIR alone takes the config from the manifest, and a CONFIG given must match", "[folder][resume]") {
   TempDir d;
   const std::string cfg = d.write("c.json", kSmallMcConfig);
   REQUIRE(run_ibvs("mc " + q(cfg) + " --threads 2 -q --out " + q(d / "ref")).status == 0);

@@ -179,7 +179,7 @@ TEST_CASE("syntax errors keep line and column and print no raw bytes", "[config]
   for (char c : std::string(e.what())) CHECK((c == '\n' || (c >= 0x20 && c < 0x7f)));
 }
 
-TEST_CASE("--set values obey the same limits; text that is not JSON stays a string", "[config][limits]") {
+TEST_CASE("config: --set values obey the same limits, and text that is not JSON stays a string", "[config][limits]") {
   json j = json::parse(good_text());
   auto message = [&](const std::string& assignment) -> std::string {
     try {

@@ -62,7 +62,11 @@ void* realloc(void* p, std::size_t n) {
 }
 
 // Every replaceable form that allocates with malloc is replaced together with
-// its delete, so each pair stays malloc/free.
+// its delete, so each pair stays malloc/free. GCC 12 cannot see that pairing
+// once it inlines these and warns (-Wmismatched-new-delete) falsely.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;

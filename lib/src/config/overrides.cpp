@@ -1,5 +1,7 @@
 #include <algorithm>
 #include <cctype>
+#include <optional>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -21,9 +23,21 @@ void apply_override(nlohmann::json& j, std::string_view assignment, const std::s
   const std::string_view path = assignment.substr(0, eq);
   const std::string text(assignment.substr(eq + 1));
 
+  // A VALUE refused as JSON (too deep, a number beyond a double) is reported at the key it sets.
+  std::optional<nlohmann::json> parsed;
+  try {
+    parsed = parse_json_value(text, file, fmt::format("--set {}", shown));
+  } catch (const ConfigError& e) {
+    std::string key = "/" + std::string(path.size() > 200 ? path.substr(0, 200) : path);
+    std::replace(key.begin(), key.end(), '.', '/');
+    std::vector<Diagnostic> items = e.items();
+    for (auto& d : items)
+      if (d.path.empty()) d.path = key;
+    throw ConfigError(e.file(), std::move(items));
+  }
   nlohmann::json value;
-  if (auto v = parse_json_value(text, file, fmt::format("--set {}", shown))) {
-    value = std::move(*v);
+  if (parsed) {
+    value = std::move(*parsed);
   } else {
     value = text;  // not JSON: a plain string
     try {

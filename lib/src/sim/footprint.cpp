@@ -65,7 +65,9 @@ Footprint footprint(const Config& c) {
   f.estimator_bytes = info && info->state_bytes ? info->state_bytes(*block, static_cast<Eigen::Index>(n))
                                                 : sat_mul(n, kEstimatorDoublesPerPoint * kDouble);
   const std::uint64_t extras = kExtraColumns;
-  f.workspace_bytes = sat_add(sat_mul(n, (kDoublesPerPoint + extras) * kDouble), f.estimator_bytes);
+  // Plus a fixed allowance: the allocator rounds each large buffer up to whole pages.
+  constexpr std::uint64_t kSlack = 64 * 1024;
+  f.workspace_bytes = sat_add(sat_add(sat_mul(n, (kDoublesPerPoint + extras) * kDouble), f.estimator_bytes), kSlack);
   f.trace_rows = static_cast<std::uint64_t>(std::max(c.max_iterations, 0)) + 1;
   f.trace_row_bytes = kFieldBytes * (kFixedColumns + n * (kPerPointColumns + extras));
   return f;
