@@ -93,6 +93,10 @@ TEST_CASE("footprint: the workspace estimate covers what a workspace allocates",
       (void)setup;
       measured = heap_in_use() - before;
     }
+    if (measured == 0) {  // AddressSanitizer owns malloc: glibc's counters see nothing to compare with
+      WARN("heap use not measurable here (sanitizer allocator); estimate " << f.workspace_bytes << " bytes");
+      continue;
+    }
     CHECK(f.workspace_bytes >= measured);
     CHECK(f.workspace_bytes <= 3 * measured + 65536);
   }
