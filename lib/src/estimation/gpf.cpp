@@ -149,7 +149,8 @@ class Gpf final : public DepthEstimator {
       lw_ -= mx;  // <= 0: in log space, so tiny likelihoods do not give 0/0
       const bool last = !p_.progressive || k >= p_.max_stages;
       const double a = last ? left : exponent(left, target);
-      w_ = (a * lw_).exp();  // eq. (13) unnormalized, tempered by a
+      // eq. (13) unnormalized, tempered by a; exponent() already left w_ at a when it took all that was left
+      if (last || a != left) w_ = (a * lw_).exp();
       const double W = w_.sum();
       ess = W * W / w_.square().sum();
       left = a < left ? left - a : 0;
