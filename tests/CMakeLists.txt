@@ -29,3 +29,9 @@ add_test(NAME schema.shipped_configs_validate
 add_test(NAME schema.keys_match_validation
          COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_keys.py
                  ${PROJECT_SOURCE_DIR}/share/schema/config.schema.json $<TARGET_FILE:ibvs>)
+
+# share/scripts/include_graph.py (the modules' include graph, docs/architecture.md)
+# finds a cycle when there is one.
+add_test(NAME layers.include_graph_finds_cycles
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_include_graph.py
+                 ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py)
