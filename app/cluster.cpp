@@ -8,7 +8,7 @@
 #include "common.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/io/atomic_file.hpp"
-#include "ibvs/io/summary.hpp"
+#include "ibvs/experiment/records/summary.hpp"
 #include "progress.hpp"
 
 namespace ibvs::app {

@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/experiment/resume.hpp"
 #include "ibvs/experiment/shard.hpp"

@@ -9,7 +9,7 @@
 #include "cluster.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/experiment/study.hpp"
 #include "ibvs/sim/footprint.hpp"

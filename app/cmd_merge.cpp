@@ -9,13 +9,13 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/result_folder.hpp"
 #include "ibvs/experiment/resume.hpp"
 #include "ibvs/experiment/shard.hpp"
 #include "ibvs/experiment/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
-#include "ibvs/io/summary.hpp"
+#include "ibvs/experiment/records/summary.hpp"
 
 namespace ibvs::app {
 

@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/experiment/draw.hpp"

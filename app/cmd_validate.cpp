@@ -7,7 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 
 namespace ibvs::app {
 

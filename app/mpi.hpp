@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/engine.hpp"
 
 namespace ibvs::app::mpi {

@@ -1,7 +1,7 @@
 // Core loop speed: one IBVS iteration (4 points, true depth) and whole runs.
 #include <benchmark/benchmark.h>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/io/csv.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/trial.hpp"

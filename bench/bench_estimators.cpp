@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 
 namespace {
 std::atomic<long> g_allocs{0};

@@ -7,7 +7,7 @@
 #include <map>
 #include <string>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/experiment/runner.hpp"
 

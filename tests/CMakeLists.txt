@@ -35,3 +35,6 @@ add_test(NAME schema.keys_match_validation
 add_test(NAME layers.include_graph_finds_cycles
          COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_include_graph.py
                  ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py)
+# The include graph between the modules has no cycle (docs/architecture.md).
+add_test(NAME layers.no_include_cycles
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py ${PROJECT_SOURCE_DIR})

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/sim/trial.hpp"
 

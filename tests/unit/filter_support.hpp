@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 
 namespace ibvs::test {
 

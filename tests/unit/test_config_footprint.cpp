@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/io/csv.hpp"
 #include "ibvs/io/trace_writer.hpp"

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/config/json_text.hpp"
 #include "ibvs/config/reader.hpp"

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "ibvs/random/rng.hpp"
 #include "support/cli.hpp"

@@ -18,7 +18,7 @@
 #define IBVS_TEST_HAVE_MATRIX_FUNCTIONS 1
 #endif
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/geometry/rotation.hpp"
 #include "ibvs/geometry/se3.hpp"
 #include "ibvs/geometry/so3.hpp"

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/estimation/point_model.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "filter_support.hpp"

@@ -14,7 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "filter_support.hpp"
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/cli.hpp"

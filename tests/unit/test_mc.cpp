@@ -8,14 +8,14 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/experiment/draw.hpp"
-#include "ibvs/experiment/points.hpp"
+#include "ibvs/config/points.hpp"
 #include "ibvs/experiment/runner.hpp"
 #include "ibvs/experiment/stats.hpp"
 #include "ibvs/geometry/so3.hpp"
-#include "ibvs/io/trials_csv.hpp"
+#include "ibvs/experiment/records/trials_csv.hpp"
 
 using namespace ibvs;
 using nlohmann::json;

@@ -11,7 +11,7 @@
 #include <vector>
 #include <new>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/estimation/registry.hpp"
 #include "ibvs/io/csv.hpp"
 #include "ibvs/io/trace_writer.hpp"

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/cli.hpp"

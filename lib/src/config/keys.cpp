@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "ibvs/experiment/params.hpp"
+#include "ibvs/config/params.hpp"
 
 namespace ibvs::config {
 

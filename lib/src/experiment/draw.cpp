@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-#include "ibvs/experiment/points.hpp"
+#include "ibvs/config/points.hpp"
 #include "ibvs/geometry/so3.hpp"
 
 namespace ibvs::experiment {

@@ -7,7 +7,7 @@
 
 #include "ibvs/experiment/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
-#include "ibvs/io/trials_csv.hpp"
+#include "ibvs/experiment/records/trials_csv.hpp"
 
 namespace ibvs::experiment {
 

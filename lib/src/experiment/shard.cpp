@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "ibvs/io/atomic_file.hpp"
-#include "ibvs/io/summary.hpp"
+#include "ibvs/experiment/records/summary.hpp"
 
 namespace ibvs::experiment {
 

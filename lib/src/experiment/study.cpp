@@ -8,8 +8,8 @@
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/experiment/result_folder.hpp"
-#include "ibvs/io/summary.hpp"
-#include "ibvs/io/trials_csv.hpp"
+#include "ibvs/experiment/records/summary.hpp"
+#include "ibvs/experiment/records/trials_csv.hpp"
 #include "ibvs/experiment/runner.hpp"
 
 namespace ibvs::experiment {

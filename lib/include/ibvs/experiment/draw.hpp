@@ -10,13 +10,13 @@
 #include <cstdint>
 #include <string>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/config/points.hpp"  // kNominalStream
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
 
 namespace ibvs::experiment {
 
 inline constexpr std::uint64_t kPerturbationBit = std::uint64_t(1) << 63;
-inline constexpr std::uint64_t kNominalStream = ~std::uint64_t(0);
 inline constexpr std::uint64_t kMaxTrialIndex = kPerturbationBit - 2;
 
 constexpr std::uint64_t perturbation_stream(std::uint64_t k) { return k | kPerturbationBit; }

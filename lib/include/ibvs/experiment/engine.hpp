@@ -5,7 +5,7 @@
 #include <functional>
 #include <span>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/runner.hpp"
 
 namespace ibvs::experiment {

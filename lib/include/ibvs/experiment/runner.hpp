@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/trial_row.hpp"
 #include "ibvs/sim/trial.hpp"
 

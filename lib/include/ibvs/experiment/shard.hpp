@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/runner.hpp"
 
 namespace ibvs::experiment {

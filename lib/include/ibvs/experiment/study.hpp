@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/engine.hpp"
 #include "ibvs/experiment/shard.hpp"
 #include "ibvs/experiment/stats.hpp"

@@ -4,7 +4,7 @@
 // order, and its rows merged.
 //
 // for_each_field() below is the one declaration of a row: the CSV header,
-// writer and reader (io/trials_csv) and the MPI packing all walk it, so a new
+// writer and reader (experiment/records/trials_csv) and the MPI packing all walk it, so a new
 // column is one member and one line here (plus whatever computes its value).
 #include <cstdint>
 #include <limits>

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 
 namespace ibvs {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/control/pinv.hpp"
 #include "ibvs/estimation/depth_estimator.hpp"
 #include "ibvs/random/rng.hpp"

@@ -1,4 +1,4 @@
-#include "ibvs/io/trials_csv.hpp"
+#include "ibvs/experiment/records/trials_csv.hpp"
 
 #include <charconv>
 #include <system_error>

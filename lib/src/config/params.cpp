@@ -1,4 +1,4 @@
-#include "ibvs/experiment/params.hpp"
+#include "ibvs/config/params.hpp"
 
 #include <cmath>
 #include <set>
@@ -6,8 +6,7 @@
 #include <fmt/format.h>
 
 #include "ibvs/config/reader.hpp"
-#include "ibvs/experiment/draw.hpp"
-#include "ibvs/experiment/points.hpp"
+#include "ibvs/config/points.hpp"
 
 namespace ibvs::experiment {
 

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/config/json_text.hpp"
 

@@ -9,7 +9,7 @@
 #include "ibvs/config/json_text.hpp"
 #include "ibvs/control/control_law.hpp"
 #include "ibvs/estimation/registry.hpp"
-#include "ibvs/experiment/params.hpp"
+#include "ibvs/config/params.hpp"
 #include "ibvs/geometry/se3.hpp"
 #include "ibvs/types.hpp"
 

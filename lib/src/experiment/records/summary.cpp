@@ -1,4 +1,4 @@
-#include "ibvs/io/summary.hpp"
+#include "ibvs/experiment/records/summary.hpp"
 
 #include <cmath>
 

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ibvs/experiment/params.hpp"
+#include "ibvs/config/params.hpp"
 #include "ibvs/experiment/stats.hpp"
 #include "ibvs/io/csv.hpp"
 

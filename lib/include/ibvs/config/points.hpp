@@ -1,10 +1,15 @@
 #pragma once
 // Point generators for /points given as an object.
-#include "ibvs/experiment/params.hpp"
+#include <cstdint>
+
+#include "ibvs/config/params.hpp"
 #include "ibvs/random/rng.hpp"
 #include "ibvs/types.hpp"
 
 namespace ibvs::experiment {
+
+/// The stream (seed, 2^64 - 1) of a cloud's nominal draw (the family of streams: experiment/draw.hpp).
+inline constexpr std::uint64_t kNominalStream = ~std::uint64_t(0);
 
 /// rows x cols points in the plane Z = center.z, `spacing` apart, centred on
 /// `center`, row-major from the top-left (-x, -y) corner.

@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/config/reader.hpp"
 #include "ibvs/geometry/rotation.hpp"

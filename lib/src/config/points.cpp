@@ -1,4 +1,4 @@
-#include "ibvs/experiment/points.hpp"
+#include "ibvs/config/points.hpp"
 
 namespace ibvs::experiment {
 
