@@ -16,10 +16,10 @@
 #include <nlohmann/json.hpp>
 
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/result_folder.hpp"
-#include "ibvs/experiment/resume.hpp"
-#include "ibvs/experiment/shard.hpp"
-#include "ibvs/experiment/study.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
+#include "ibvs/experiment/engines/resume.hpp"
+#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/engines/study.hpp"
 #include "mpi.hpp"
 #include "study_commands.hpp"
 

@@ -14,7 +14,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/result_folder.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/footprint.hpp"

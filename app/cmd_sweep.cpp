@@ -13,7 +13,7 @@
 #include "common.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
-#include "ibvs/experiment/study.hpp"
+#include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/sim/footprint.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"

@@ -3,7 +3,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "ibvs/experiment/result_folder.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"ibvs: image-based visual servoing experiments with online depth estimation.\n"

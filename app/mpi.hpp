@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/engine.hpp"
+#include "ibvs/experiment/engines/engine.hpp"
 
 namespace ibvs::app::mpi {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/experiment/study.hpp"
+#include "ibvs/experiment/engines/study.hpp"
 
 namespace CLI {
 class App;

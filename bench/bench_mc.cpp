@@ -9,7 +9,7 @@
 
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
-#include "ibvs/experiment/runner.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
 
 namespace {
 

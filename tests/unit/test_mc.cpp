@@ -10,10 +10,10 @@
 
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
-#include "ibvs/experiment/draw.hpp"
+#include "ibvs/experiment/planning/draw.hpp"
 #include "ibvs/config/points.hpp"
-#include "ibvs/experiment/runner.hpp"
-#include "ibvs/experiment/stats.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
+#include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/geometry/so3.hpp"
 #include "ibvs/experiment/records/trials_csv.hpp"
 

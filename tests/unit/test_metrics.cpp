@@ -7,7 +7,7 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
-#include "ibvs/experiment/runner.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
 #include "ibvs/geometry/se3.hpp"
 #include "support/cli.hpp"
 

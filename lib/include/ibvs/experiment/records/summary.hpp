@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ibvs/config/params.hpp"
-#include "ibvs/experiment/stats.hpp"
+#include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/io/csv.hpp"
 
 namespace ibvs::io {

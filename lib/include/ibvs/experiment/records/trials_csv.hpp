@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/experiment/trial_row.hpp"
+#include "ibvs/experiment/records/trial_row.hpp"
 #include "ibvs/io/csv.hpp"
 
 namespace ibvs::io {

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/experiment/engine.hpp"
-#include "ibvs/experiment/shard.hpp"
-#include "ibvs/experiment/stats.hpp"
-#include "ibvs/experiment/stream.hpp"
+#include "ibvs/experiment/engines/engine.hpp"
+#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/records/stats.hpp"
+#include "ibvs/experiment/engines/stream.hpp"
 #include "ibvs/io/csv.hpp"
 
 namespace ibvs::experiment {

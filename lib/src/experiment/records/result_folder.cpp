@@ -1,4 +1,4 @@
-#include "ibvs/experiment/result_folder.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -13,7 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "ibvs/experiment/shard.hpp"
+#include "ibvs/experiment/planning/shard.hpp"
 #include "ibvs/io/atomic_file.hpp"
 
 namespace ibvs::experiment {

@@ -1,4 +1,4 @@
-#include "ibvs/experiment/study.hpp"
+#include "ibvs/experiment/engines/study.hpp"
 
 #include <optional>
 #include <system_error>
@@ -7,10 +7,10 @@
 
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/io/atomic_file.hpp"
-#include "ibvs/experiment/result_folder.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/experiment/records/summary.hpp"
 #include "ibvs/experiment/records/trials_csv.hpp"
-#include "ibvs/experiment/runner.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
 
 namespace ibvs::experiment {
 

@@ -6,7 +6,7 @@
 #include <span>
 
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/runner.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
 
 namespace ibvs::experiment {
 

@@ -1,4 +1,4 @@
-#include "ibvs/experiment/stats.hpp"
+#include "ibvs/experiment/records/stats.hpp"
 
 #include <algorithm>
 #include <cmath>

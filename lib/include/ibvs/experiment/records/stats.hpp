@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "ibvs/experiment/trial_row.hpp"
+#include "ibvs/experiment/records/trial_row.hpp"
 
 namespace ibvs::experiment {
 

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/runner.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
 
 namespace ibvs::experiment {
 

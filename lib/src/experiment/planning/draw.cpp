@@ -1,4 +1,4 @@
-#include "ibvs/experiment/draw.hpp"
+#include "ibvs/experiment/planning/draw.hpp"
 
 #include <stdexcept>
 

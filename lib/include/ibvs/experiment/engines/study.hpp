@@ -11,10 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/engine.hpp"
-#include "ibvs/experiment/shard.hpp"
-#include "ibvs/experiment/stats.hpp"
-#include "ibvs/experiment/stream.hpp"
+#include "ibvs/experiment/engines/engine.hpp"
+#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/records/stats.hpp"
+#include "ibvs/experiment/engines/stream.hpp"
 
 namespace ibvs::experiment {
 

@@ -1,4 +1,4 @@
-#include "ibvs/experiment/stream.hpp"
+#include "ibvs/experiment/engines/stream.hpp"
 
 #include <cassert>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "ibvs/experiment/runner.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
-#include "ibvs/experiment/draw.hpp"
+#include "ibvs/experiment/planning/draw.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
 

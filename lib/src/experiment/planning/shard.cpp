@@ -1,4 +1,4 @@
-#include "ibvs/experiment/shard.hpp"
+#include "ibvs/experiment/planning/shard.hpp"
 
 #include <algorithm>
 #include <charconv>

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "ibvs/scenario/config.hpp"
-#include "ibvs/experiment/trial_row.hpp"
+#include "ibvs/experiment/records/trial_row.hpp"
 #include "ibvs/sim/trial.hpp"
 
 namespace ibvs::experiment {

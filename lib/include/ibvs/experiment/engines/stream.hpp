@@ -9,9 +9,9 @@
 #include <span>
 #include <vector>
 
-#include "ibvs/experiment/engine.hpp"
-#include "ibvs/experiment/result_folder.hpp"
-#include "ibvs/experiment/stats.hpp"
+#include "ibvs/experiment/engines/engine.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
+#include "ibvs/experiment/records/stats.hpp"
 
 namespace ibvs::experiment {
 

@@ -1,11 +1,11 @@
-#include "ibvs/experiment/resume.hpp"
+#include "ibvs/experiment/engines/resume.hpp"
 
 #include <algorithm>
 #include <optional>
 
 #include <fmt/format.h>
 
-#include "ibvs/experiment/study.hpp"
+#include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/experiment/records/trials_csv.hpp"
 
