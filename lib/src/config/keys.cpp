@@ -92,6 +92,24 @@ const std::vector<KeySpec> kControl = {
     {"max_translation_velocity", Kind::number, "0", "Saturation of |v|, m/s; 0 = off. Scales the whole twist.", 0, kInf},
     {"max_rotation_velocity_deg", Kind::number, "0", "Saturation of |w|, deg/s; 0 = off. Scales the whole twist.", 0, kInf},
     {"divergence_factor", Kind::number, "100", "Diverged when ||e|| exceeds this times max(||e_0||, tolerance).", 1, kInf, true},
+    {"law", Kind::string, "\"classic\"", "classic: v = -lambda pinv(L) e; large_projection: servo ||e|| (Marey & Chaumette 2010), leaving a 5-D null space for active_estimation, with a smooth switch back to classic near the goal (see /control/large_projection).",
+     -kInf, kInf, false, false, {"classic", "large_projection"}},
+    {"large_projection", Kind::object, "{}", "Switch of the large projection law (see /control/large_projection)."},
+    {"active_estimation", Kind::object, "{}", "Null-space motion that excites depth estimation; needs law large_projection (see /control/active_estimation)."},
+};
+
+const std::vector<KeySpec> kLargeProjection = {
+    {"switch_high", Kind::number, "0.2", "Pure norm law while ||e|| >= switch_high ||e_0||.", 0, 1, true},
+    {"switch_low", Kind::number, "0.02", "Pure classic law once ||e|| <= switch_low ||e_0||; a sigmoid in between.", 0, 1},
+    {"primary", Kind::string, "\"norm\"", "The twist far from the goal: norm, the norm law (Marey & Chaumette); classic, the classic law throughout with only the null-space term added (same rate of ||e||, the classic path).",
+     -kInf, kInf, false, false, {"norm", "classic"}},
+};
+
+const std::vector<KeySpec> kActive = {
+    {"enabled", Kind::boolean, "false", "Add the active term z in the null space of the norm task."},
+    {"target_excitation", Kind::number, "0.0025", "Excitation min_i |Omega_i(v)|^2 sought, m^2/s^2 (0.0025 = a 5 cm/s motion across the rays).", 0, kInf, true},
+    {"max_speed", Kind::number, "0.05", "Largest translational speed of z, m/s.", 0, kInf, true},
+    {"uncertainty_goal", Kind::number, "0.01", "z fades out as the worst relative depth uncertainty falls from 2x this to this (gpf, ekf: zstd / zhat; observer: the fraction of its error left).", 0, kInf, true},
 };
 
 const std::vector<KeySpec> kAdaptive = {
@@ -112,6 +130,8 @@ const std::vector<Block> kBlocks = {
     {"/initial_pose", "A pose (also /desired_pose): translation and exactly one rotation key", kPose},
     {"/control", "Control law", kControl},
     {"/control/adaptive_gain", "ViSP's vpAdaptiveGain", kAdaptive},
+    {"/control/large_projection", "Switch of the large projection law", kLargeProjection},
+    {"/control/active_estimation", "Active depth estimation (Spica, Robuffo Giordano & Chaumette 2017)", kActive},
     {"/noise", "Noise", kNoise},
     {"/monte_carlo", "Monte Carlo perturbations, drawn per trial", experiment::monte_carlo_keys()},
     {"/points (grid)", "Point generator: planar grid", experiment::grid_keys()},
@@ -127,6 +147,8 @@ KeyTable camera_keys() { return kCamera; }
 KeyTable pose_keys() { return kPose; }
 KeyTable control_keys() { return kControl; }
 KeyTable adaptive_gain_keys() { return kAdaptive; }
+KeyTable large_projection_keys() { return kLargeProjection; }
+KeyTable active_estimation_keys() { return kActive; }
 KeyTable noise_keys() { return kNoise; }
 std::span<const Block> core_blocks() { return kBlocks; }
 

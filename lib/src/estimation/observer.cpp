@@ -110,11 +110,21 @@ struct ObserverParams {
 class Observer final : public DepthEstimator {
  public:
   Observer(const ObserverParams& p, const EstimatorSetup& s)
-      : p_(p), dt_(s.dt), est_(static_cast<std::size_t>(s.n_points)), excitation_(s.n_points) {}
+      : p_(p), dt_(s.dt), est_(static_cast<std::size_t>(s.n_points)), excitation_(s.n_points), tau_(s.n_points) {}
 
   void reset() override {
     started_ = false;
     excitation_.setZero();
+    tau_.setZero();
+  }
+
+  /// No variance, but a convergence model: the linear error dynamics of
+  /// docs/observer.md have the slowest rate r = (c - sqrt(max(0, c^2 - 4 alpha sigma^2))) / 2
+  /// (sqrt(alpha) sigma when critically damped); with tau = sum r dt, the
+  /// critically damped error keeps the fraction (1 + tau) e^-tau of its start.
+  bool uncertainty(const VecX&, const VecX&, Eigen::Ref<VecX> u) const override {
+    for (Eigen::Index i = 0; i < u.size(); ++i) u[i] = (1 + tau_[i]) * std::exp(-tau_[i]);
+    return true;
   }
 
   void estimate(const Frame& f, Rng&, VecX& zhat, VecX& zstd) override {
@@ -127,9 +137,12 @@ class Observer final : public DepthEstimator {
         e.chi = xi.z() / p_.prior_depth;
         observer::clamp(e, p_.z_min, p_.z_max);
         excitation_[i] = 0;
+        tau_[i] = 0;
       } else {
         observer::step(p_.projection, p_.gains, f.cMc_prev, f.v_prev, dt_, xi, p_.z_min, p_.z_max, e);
         excitation_[i] = observer::excitation(p_.projection, xi, f.v_prev);
+        const double sigma = std::sqrt(excitation_[i]), c = observer::parallel_gain(p_.gains, sigma);
+        tau_[i] += 0.5 * (c - std::sqrt(std::max(0.0, c * c - 4 * p_.gains.alpha * sigma * sigma))) * dt_;
       }
       zhat[i] = observer::depth(e);
       zstd[i] = std::numeric_limits<double>::quiet_NaN();  // deterministic: no uncertainty
@@ -148,6 +161,7 @@ class Observer final : public DepthEstimator {
   double dt_;
   std::vector<observer::State> est_;
   VecX excitation_;
+  VecX tau_;  // integrated convergence rate of each point's error
   bool started_ = false;
 };
 

@@ -10,6 +10,8 @@ std::vector<std::string> trace_columns(Eigen::Index n, const DepthEstimator& est
   for (Eigen::Index i = 0; i < n; ++i)
     for (const char* f : {"u", "v", "z", "zhat", "zstd"}) c.push_back(fmt::format("{}_{}", f, i));
   c.emplace_back("true_error_norm_px");  // first after the spec's columns
+  c.emplace_back("excitation");          // min_i |Omega_i(v)|^2, m^2/s^2
+  c.emplace_back("null_velocity_norm");  // |z|, the active (null-space) part of v
   for (std::string_view x : est.extra_columns())
     for (Eigen::Index i = 0; i < n; ++i) c.push_back(fmt::format("{}_{}", x, i));
   return c;
@@ -25,7 +27,7 @@ void format_trace_row(const Trial& t, CsvRow& row) {
   for (int j = 0; j < 3; ++j) row << tu[j];
   for (Eigen::Index i = 0; i < w.n; ++i)
     row << w.uv[2 * i] << w.uv[2 * i + 1] << w.z[i] << w.zhat[i] << w.zstd[i];
-  row << t.true_error_norm_px();
+  row << t.true_error_norm_px() << t.excitation() << t.null_velocity_norm();
   for (Eigen::Index j = 0; j < w.extras.rows(); ++j)
     for (Eigen::Index i = 0; i < w.n; ++i) row << w.extras(j, i);
 }

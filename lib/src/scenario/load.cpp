@@ -149,6 +149,33 @@ Config parse(const json& j, const std::string& file) {
       ar.check_unknown();
       c.control.adaptive = g;
     }
+    c.control.law = r.string("law") == "large_projection" ? ControlLaw::large_projection : ControlLaw::classic;
+    {
+      const json* lj = r.raw("large_projection");
+      ObjectReader lr(lj && !lj->is_null() ? lj : &storage, "/control/large_projection", large_projection_keys(), d);
+      auto& lp = c.control.large_projection;
+      lp.switch_high = lr.number("switch_high");
+      lp.switch_low = lr.number("switch_low");
+      lp.primary = lr.string("primary") == "classic" ? LargeProjection::Primary::classic : LargeProjection::Primary::norm;
+      if (!(lp.switch_low < lp.switch_high))
+        d.error("/control/large_projection/switch_low",
+                fmt::format("expected switch_low < switch_high = {}, found {}", lp.switch_high, lp.switch_low));
+      lr.check_unknown();
+    }
+    {
+      const json* aj = r.raw("active_estimation");
+      ObjectReader ar(aj && !aj->is_null() ? aj : &storage, "/control/active_estimation", active_estimation_keys(), d);
+      auto& a = c.control.active;
+      a.enabled = ar.boolean("enabled");
+      a.target_excitation = ar.number("target_excitation");
+      a.max_speed = ar.number("max_speed");
+      a.uncertainty_goal = ar.number("uncertainty_goal");
+      if (a.enabled && c.control.law != ControlLaw::large_projection)
+        d.error("/control/active_estimation/enabled",
+                "expected control.law = \"large_projection\" with active estimation (the classic law leaves no "
+                "null space with 3 or more points), found law \"classic\"");
+      ar.check_unknown();
+    }
     r.check_unknown();
   }
 

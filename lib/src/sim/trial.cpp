@@ -23,7 +23,7 @@ std::string_view to_string(Status s) {
 Workspace::Workspace(const Config& c)
     : n(c.points.cols()),
       X_c(3, n),
-      s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(2 * n), s_star(2 * n), z_star(n), zhat(n), zstd(n),
+      s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(2 * n), s_star(2 * n), z_star(n), zhat(n), zstd(n), unc(n),
       L(2 * n, 6), L_star(2 * n, 6), L_mean(2 * n, 6),
       pinv(2 * n),
       estimator(c.make_estimator(EstimatorSetup{c.camera, n, c.noise.pixel_sigma, c.control.dt,
@@ -114,12 +114,18 @@ Status Trial::step(TraceSink* sink) {
       break;
     case Interaction::desired: break;
   }
-  gain_ = control_velocity(cfg_.control, *L_hat, w.e, w.pinv, v_);
+  if (k_ == 0) e0_ = e_norm_;
+  if (cfg_.control.law == ControlLaw::large_projection) {
+    gain_ = large_projection(*L_hat);
+  } else {
+    gain_ = control_velocity(cfg_.control, *L_hat, w.e, w.pinv, v_);
+    null_norm_ = 0;
+  }
   if (!v_.allFinite()) {
     fail(Status::diverged, fmt::format("non-finite velocity at iteration {}", k_));
     return status_;
   }
-  if (k_ == 0) e0_ = e_norm_;
+  excitation_ = ibvs::excitation(w.s, v_);
 
   ++rows_;
   last_ = {e_norm_, e_norm_px_, e_true_px_, depth_error_pct()};
@@ -149,6 +155,37 @@ Status Trial::step(TraceSink* sink) {
     ++k_;
   }
   return status_;
+}
+
+double Trial::large_projection(const MatX6& L_hat) {
+  auto& w = ws_;
+  const ControlParams& p = cfg_.control;
+  Vec6 Le;
+  w.pinv.solve(L_hat, w.e, Le);
+  const double lambda = p.adaptive ? (*p.adaptive)(Le.cwiseAbs().maxCoeff()) : p.gain;
+  const NormTask task = norm_task(L_hat, w.e);
+  const double sw = task.defined && e0_ > 0
+                        ? switch_weight(e_norm_ / e0_, p.large_projection.switch_low, p.large_projection.switch_high)
+                        : 0.0;
+  if (p.large_projection.primary == LargeProjection::Primary::classic)
+    v_ = -lambda * Le;
+  else
+    v_ = sw * norm_velocity(task, lambda) - (1 - sw) * lambda * Le;
+  saturate(v_, p.max_translation_velocity, p.max_rotation_velocity);
+
+  Twist z = Twist::Zero();
+  if (p.active.enabled && sw > 0 && w.estimator->uncertainty(w.zhat, w.zstd, w.unc)) {
+    const double fade = active_fade(w.unc.maxCoeff(), p.active.uncertainty_goal);
+    z = sw * active_velocity(p.active, w.s, w.unc, fade, norm_projector(task), v_, active_dir_);
+  }
+  // Within the limits: the whole twist is scaled (the norm task slows with it,
+  // z stays in its null space), as the classic law's saturation does.
+  null_norm_ = 0;
+  if (z.squaredNorm() > 0) {  // else v_ is left bit-identical to the law without z
+    v_ += z;
+    null_norm_ = saturate(v_, p.max_translation_velocity, p.max_rotation_velocity) * z.norm();
+  }
+  return lambda;
 }
 
 std::pair<double, double> Trial::depth_error_pct() const {

@@ -50,6 +50,8 @@ KeyTable top_keys();
 KeyTable camera_keys();
 KeyTable pose_keys();
 KeyTable control_keys();
+KeyTable large_projection_keys();
+KeyTable active_estimation_keys();
 KeyTable adaptive_gain_keys();
 KeyTable noise_keys();
 }  // namespace ibvs::config

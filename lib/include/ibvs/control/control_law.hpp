@@ -3,6 +3,8 @@
 // gain and an optional saturation that keeps the twist's direction.
 #include <optional>
 
+#include "ibvs/control/active_estimation.hpp"
+#include "ibvs/control/large_projection.hpp"
 #include "ibvs/control/pinv.hpp"
 #include "ibvs/types.hpp"
 
@@ -10,6 +12,10 @@ namespace ibvs {
 
 /// Which depths and features build L_hat (spec "Control law").
 enum class Interaction { current, desired, mean };
+
+/// classic: v = -lambda pinv(L) e; large_projection: the norm task with a
+/// five-dimensional null space (control/large_projection.hpp).
+enum class ControlLaw { classic, large_projection };
 
 /// ViSP's vpAdaptiveGain: lambda(x) = a exp(-b x) + c with a = lambda_0 - lambda_inf,
 /// b = slope_0 / a, c = lambda_inf; lambda(0) = lambda_0, lambda(inf) = lambda_inf.
@@ -25,6 +31,9 @@ struct ControlParams {
   std::optional<AdaptiveGain> adaptive;
   double max_translation_velocity = 0;  // m/s; 0 = no saturation
   double max_rotation_velocity = 0;     // rad/s; 0 = no saturation
+  ControlLaw law = ControlLaw::classic;
+  LargeProjection large_projection;
+  ActiveEstimation active;  // used with law = large_projection
 };
 
 /// Scales the whole twist by one factor so |v| <= vmax and |w| <= wmax (0 = no limit).

@@ -44,6 +44,16 @@ class DepthEstimator {
   /// deviations (zstd; NaN where the estimator has none).
   virtual void estimate(const Frame& f, Rng& rng, VecX& zhat, VecX& zstd) = 0;
 
+  /// Relative depth uncertainty of each point after the last estimate, for the
+  /// active-estimation term: by default zstd / zhat where every zstd is finite
+  /// (gpf, ekf). Estimators with a convergence model but no variance (the
+  /// observer) override it. Returns false when the estimator has neither.
+  virtual bool uncertainty(const VecX& zhat, const VecX& zstd, Eigen::Ref<VecX> u) const {
+    if (zstd.size() == 0 || !zstd.allFinite()) return false;
+    u = zstd.cwiseQuotient(zhat).cwiseAbs();
+    return true;
+  }
+
   /// Extra per-point trace columns (name "ess" gives ess_0, ess_1, ...).
   virtual std::span<const std::string_view> extra_columns() const { return {}; }
   /// Values of the extra columns after the last estimate: out(j, i) for column j, point i.

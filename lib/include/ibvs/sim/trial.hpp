@@ -42,6 +42,7 @@ struct Workspace {
   VecX s, e;         // measured features, error s - s*
   VecX s_star, z_star;
   VecX zhat, zstd;   // estimator output
+  VecX unc;          // estimator's relative uncertainties (active estimation)
   MatX6 L, L_star, L_mean;
   MatX extras;       // estimator's extra columns x points
   PinvSolver pinv;
@@ -86,6 +87,10 @@ class Trial {
   /// servo's real accuracy (the measured error cannot fall below the noise).
   double true_error_norm_px() const { return e_true_px_; }
   double gain() const { return gain_; }
+  /// min_i |Omega_i(v)|^2 of the commanded twist: the depth excitation (m^2/s^2,
+  /// control/active_estimation.hpp); |z| the null-space (active) part of v.
+  double excitation() const { return excitation_; }
+  double null_velocity_norm() const { return null_norm_; }
   const Twist& velocity() const { return v_; }
   const SE3& cMo() const { return cMo_; }
   const Config& config() const { return cfg_; }
@@ -106,6 +111,8 @@ class Trial {
 
  private:
   bool measure();
+  /// v_ from the large projection law plus the active term; returns the gain.
+  double large_projection(const MatX6& L_hat);
   void fail(Status s, std::string why) { status_ = s, reason_ = std::move(why); }
 
   const Config& cfg_;
@@ -119,6 +126,8 @@ class Trial {
   int k_ = 0;
   int rows_ = 0;
   double e_norm_ = 0, e_norm_px_ = 0, e_true_px_ = 0, e0_ = 0, gain_ = 0, path_ = 0;
+  double excitation_ = 0, null_norm_ = 0;
+  Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
   RowSummary last_;
   Status status_ = Status::running;
   std::string reason_;
