@@ -12,7 +12,7 @@
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/experiment/engines/resume.hpp"
-#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/experiment/records/summary.hpp"

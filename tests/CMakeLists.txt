@@ -38,3 +38,7 @@ add_test(NAME layers.include_graph_finds_cycles
 # The include graph between the modules has no cycle (docs/architecture.md).
 add_test(NAME layers.no_include_cycles
          COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py ${PROJECT_SOURCE_DIR})
+# ... nor between experiment's roles: planning < records < engines.
+add_test(NAME layers.no_include_cycles_in_experiment
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py --split experiment
+                 ${PROJECT_SOURCE_DIR})

@@ -13,7 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/io/atomic_file.hpp"
 
 namespace ibvs::experiment {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "ibvs/experiment/engines/engine.hpp"
-#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/experiment/engines/stream.hpp"
 #include "ibvs/io/csv.hpp"

@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "ibvs/experiment/planning/jobs.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/records/trial_row.hpp"
 #include "ibvs/sim/trial.hpp"
@@ -79,28 +80,6 @@ struct TrialWorker {
 /// for a trial's own faults. `trace` receives the rows; `stop` interrupts the trial.
 TrialRow run_one(const Config& c, TrialWorker& w, std::uint64_t k, TraceSink* trace = nullptr,
                  const std::atomic<bool>* stop = nullptr);
-
-struct Job {
-  std::uint32_t cell = 0;
-  std::uint64_t trial = 0;
-};
-
-/// An ordered list of jobs kept as ranges [first, last) of trials of a cell,
-/// so that 10^8 trials take no memory. Position i of the list is row i of the output.
-class JobList {
- public:
-  void add(std::uint32_t cell, std::uint64_t first, std::uint64_t last);
-  std::size_t size() const { return offsets_.empty() ? 0 : offsets_.back(); }
-  Job at(std::size_t i) const;
-
- private:
-  struct Range {
-    std::uint32_t cell;
-    std::uint64_t first;
-  };
-  std::vector<Range> ranges_;
-  std::vector<std::size_t> offsets_;  // end position of each range
-};
 
 /// Holds items that arrive out of order and releases them in order 0, 1, 2, ...
 /// Not thread-safe: the caller serializes put().

@@ -12,7 +12,7 @@
 
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/engines/engine.hpp"
-#include "ibvs/experiment/planning/shard.hpp"
+#include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/experiment/engines/stream.hpp"
 
