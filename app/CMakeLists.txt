@@ -1,10 +1,5 @@
 file(GLOB IBVS_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(ibvs ${IBVS_APP_SOURCES})
-target_link_libraries(ibvs PRIVATE ibvs_lib CLI11::CLI11 ibvs_options)
+target_link_libraries(ibvs PRIVATE ibvs_mpi ibvs_lib CLI11::CLI11 ibvs_options)
 set_target_properties(ibvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_definitions(ibvs PRIVATE IBVS_VERSION="${PROJECT_VERSION}")
-if(IBVS_WITH_MPI)
-  # The C bindings only; mpi.h's macros are then read from a system header (no warnings).
-  target_link_libraries(ibvs PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(ibvs PRIVATE IBVS_WITH_MPI=1 OMPI_SKIP_MPICXX=1)
-endif()

@@ -20,10 +20,12 @@
 #include "ibvs/experiment/engines/resume.hpp"
 #include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/engines/study.hpp"
-#include "mpi.hpp"
+#include "ibvs/experiment/engines/mpi.hpp"
 #include "study_commands.hpp"
 
 namespace ibvs::app {
+
+namespace mpi = experiment::mpi;
 
 /// Adds --shard K/N and --resume DIR to mc or sweep.
 void add_cluster_options(CLI::App* sub, McOptions& o);

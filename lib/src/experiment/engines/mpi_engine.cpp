@@ -1,6 +1,6 @@
 // The MPI backend (mpi.hpp). Without IBVS_WITH_MPI only the launcher check is
 // built, so that `mpirun ibvs mc` refuses instead of running N copies.
-#include "mpi.hpp"
+#include "ibvs/experiment/engines/mpi.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -27,7 +27,7 @@
 #include <omp.h>
 #endif
 
-namespace ibvs::app::mpi {
+namespace ibvs::experiment::mpi {
 
 namespace {
 /// Ranks the launcher started, from its environment (0: not started by one):
@@ -461,4 +461,4 @@ int Session::serve_loop(const std::vector<const Config*>& cells, const experimen
 
 #endif
 
-}  // namespace ibvs::app::mpi
+}  // namespace ibvs::experiment::mpi

@@ -1,6 +1,6 @@
 #pragma once
-// The MPI backend of mc and sweep (built when IBVS_WITH_MPI; see README,
-// "Beyond one machine"). Rank 0 coordinates: it hands chunks of the job list
+// The MPI engine of mc and sweep, the library target ibvs_mpi (with MPI when
+// IBVS_WITH_MPI, else only the launcher check; see README, "Beyond one machine"). Rank 0 coordinates: it hands chunks of the job list
 // to every rank (itself included, on a second thread), receives their rows,
 // puts them back in order and writes every file. The other ranks only run
 // trials. Chunks are sized per rank from its measured rate (about 0.25 s of
@@ -13,7 +13,7 @@
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/engines/engine.hpp"
 
-namespace ibvs::app::mpi {
+namespace ibvs::experiment::mpi {
 
 /// True when a launcher (mpirun, srun) started this process as one of several ranks.
 bool launched_with_ranks();
@@ -41,18 +41,18 @@ class Session {
 
   /// Rank 0: the engine that spreads jobs over all ranks. config_hash is
   /// compared with every rank's, so that ranks that read other files refuse.
-  experiment::Engine coordinator(std::string config_hash);
+  Engine coordinator(std::string config_hash);
   /// Ranks > 0: run the chunks rank 0 sends until it says stop. eo holds the
   /// threads, the hard stop and the trace names. Returns the exit status.
-  int serve(const std::vector<const Config*>& cells, const experiment::EngineOptions& eo, const std::string& config_hash);
+  int serve(const std::vector<const Config*>& cells, const EngineOptions& eo, const std::string& config_hash);
 
   struct State;
 
  private:
-  int serve_loop(const std::vector<const Config*>& cells, const experiment::EngineOptions& eo,
+  int serve_loop(const std::vector<const Config*>& cells, const EngineOptions& eo,
                  const std::string& config_hash);
   int rank_ = 0, size_ = 1;
   std::shared_ptr<State> state_;
 };
 
-}  // namespace ibvs::app::mpi
+}  // namespace ibvs::experiment::mpi
