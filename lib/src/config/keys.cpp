@@ -109,7 +109,7 @@ const std::vector<KeySpec> kActive = {
     {"enabled", Kind::boolean, "false", "Add the active term z in the null space of the norm task."},
     {"target_excitation", Kind::number, "0.0025", "Excitation min_i |Omega_i(v)|^2 sought, m^2/s^2 (0.0025 = a 5 cm/s motion across the rays).", 0, kInf, true},
     {"max_speed", Kind::number, "0.05", "Largest translational speed of z, m/s.", 0, kInf, true},
-    {"uncertainty_goal", Kind::number, "0.01", "z fades out as the worst relative depth uncertainty falls from 2x this to this (gpf, ekf: zstd / zhat; observer: the fraction of its error left).", 0, kInf, true},
+    {"uncertainty_goal", Kind::number, "0.005", "z fades out as the worst relative depth uncertainty falls from 2x this to this (gpf, ekf: zstd / zhat; observer: the fraction of its error left).", 0, kInf, true},
 };
 
 const std::vector<KeySpec> kAdaptive = {

@@ -28,7 +28,7 @@ struct ActiveEstimation {
   bool enabled = false;
   double target_excitation = 0.0025;  // m^2/s^2: min_i sigma_i^2 sought
   double max_speed = 0.05;            // m/s, |z_t| at most
-  double uncertainty_goal = 0.01;     // relative depth uncertainty at which the term is off
+  double uncertainty_goal = 0.005;    // relative depth uncertainty at which the term is off
 };
 
 /// sigma_i^2 = |A_i v_t|^2 of point i (planar regressor), m^2/s^2.
