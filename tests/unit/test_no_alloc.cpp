@@ -138,11 +138,18 @@ TEST_CASE("Trial::step allocates nothing once running, for every registered esti
     if (!missing.empty())
       FAIL("estimator \"" << est->name << "\" has required keys (" << missing
                            << ") and no entry in kMinimalKeys of tests/unit/test_no_alloc.cpp");
+    // The classic law, and the large projection law with the active term (its
+    // eigen-decomposition and projector are fixed-size: they must not allocate either).
+    for (const bool active : {false, true})
     for (const char* mode : {"current", "desired", "mean"}) {
-      INFO("interaction " << mode);
+      INFO("interaction " << mode << (active ? ", large projection + active" : ""));
       std::vector<std::string> sets = {"estimator.type=\"" + std::string(est->name) + "\"",
                                        std::string("control.interaction=") + mode, "noise.pixel_sigma=0.5",
                                        "noise.velocity_sigma=[0.001, 0.05]", "noise.outlier_probability=0.01"};
+      if (active) {
+        sets.emplace_back("control.law=\"large_projection\"");
+        sets.emplace_back("control.active_estimation.enabled=true");
+      }
       sets.insert(sets.end(), extra.begin(), extra.end());
       const ibvs::Config c = ibvs::config::load(ibvs::test::source_path("configs/visp-tutorial.json"), sets);
       REQUIRE(c.estimator_type == est->name);
