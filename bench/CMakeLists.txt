@@ -7,6 +7,10 @@ foreach(src ${IBVS_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE ibvs_lib benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE IBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  # CI's check that every benchmark still builds and runs: each once, with a
+  # tiny minimum time, not timed (ctest -L bench; a no-op unless tests are on).
+  add_test(NAME bench.${name}.runs COMMAND ${name} --benchmark_min_time=0.001)
+  set_tests_properties(bench.${name}.runs PROPERTIES LABELS bench ENVIRONMENT "OMP_NUM_THREADS=2")
 endforeach()
 
 # ViSP's own loop (bench/visp/), for the comparison the README reports; built

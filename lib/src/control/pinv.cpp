@@ -20,6 +20,60 @@ PinvSolver::PinvSolver(Eigen::Index rows)
 
 namespace {
 
+/// Inverse of a symmetric 3x3 matrix (upper triangle read) by cofactors, with
+/// its leading principal minors m00, m00 m11 - m01^2 and det checked positive.
+bool inverse_spd3(const Mat3& M, Mat3& Mi) {
+  const double c00 = M(1, 1) * M(2, 2) - M(1, 2) * M(1, 2);
+  const double c01 = M(0, 2) * M(1, 2) - M(0, 1) * M(2, 2);
+  const double c02 = M(0, 1) * M(1, 2) - M(0, 2) * M(1, 1);
+  const double c11 = M(0, 0) * M(2, 2) - M(0, 2) * M(0, 2);
+  const double c12 = M(0, 1) * M(0, 2) - M(0, 0) * M(1, 2);
+  const double c22 = M(0, 0) * M(1, 1) - M(0, 1) * M(0, 1);
+  const double det = M(0, 0) * c00 + M(0, 1) * c01 + M(0, 2) * c02;
+  if (!(M(0, 0) > 0 && c22 > 0 && det > 0)) return false;
+  const double id = 1.0 / det;
+  Mi(0, 0) = c00 * id, Mi(0, 1) = c01 * id, Mi(0, 2) = c02 * id;
+  Mi(1, 0) = Mi(0, 1), Mi(1, 1) = c11 * id, Mi(1, 2) = c12 * id;
+  Mi(2, 0) = Mi(0, 2), Mi(2, 1) = Mi(1, 2), Mi(2, 2) = c22 * id;
+  return true;
+}
+
+/// Upper triangle of A = L^T L and g = L^T b, summed over the rows in order
+/// (fixed-size inner work; Eigen's general product would treat the dynamic
+/// inner size as a large GEMM). The lower triangle is left as it was.
+void normal_equations(const MatX6& L, const VecX& b, Mat6& A, Vec6& g) {
+  const Eigen::Index m = L.rows();
+  const double* c = L.data();  // column-major: L(r, j) = c[j m + r]
+  double a[6][6] = {}, h[6] = {};
+  for (Eigen::Index r = 0; r < m; ++r) {
+    double l[6];
+    for (int j = 0; j < 6; ++j) l[j] = c[j * m + r];
+    for (int i = 0; i < 6; ++i) {
+      for (int j = i; j < 6; ++j) a[i][j] += l[i] * l[j];
+      h[i] += b[r] * l[i];
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (int j = i; j < 6; ++j) A(i, j) = a[i][j];
+    g[i] = h[i];
+  }
+}
+
+/// L^T (b - L x): the residual of the normal equations taken on L itself.
+Vec6 residual_normal(const MatX6& L, const VecX& b, const Vec6& x) {
+  const Eigen::Index m = L.rows();
+  const double* c = L.data();
+  double h[6] = {};
+  for (Eigen::Index r = 0; r < m; ++r) {
+    double l[6];
+    for (int j = 0; j < 6; ++j) l[j] = c[j * m + r];
+    double res = b[r];
+    for (int j = 0; j < 6; ++j) res -= l[j] * x[j];
+    for (int j = 0; j < 6; ++j) h[j] += res * l[j];
+  }
+  return Vec6(h[0], h[1], h[2], h[3], h[4], h[5]);
+}
+
 /// Cholesky A = C C^T of a 6x6 SPD matrix and the inverse of C, by plain loops
 /// (Eigen's solve against the identity takes its blocked path: slower here).
 /// Returns false when A is not numerically positive definite.
@@ -48,12 +102,46 @@ bool cholesky_inverse_factor(const Mat6& A, Mat6& Ci) {
   return true;
 }
 
+/// The certificate: sigma_min^2 >= lo and sigma_max^2 <= hi with lo > threshold^2 hi.
+bool certified(double lo, double hi) { return std::isfinite(lo) && lo > kPinvThreshold * kPinvThreshold * hi; }
+
 }  // namespace
 
+bool inverse_spd6(const Mat6& A, Mat6& Ai) {
+  Mat3 P, S, Pi, Ti;
+  P = A.topLeftCorner<3, 3>();
+  S = A.bottomRightCorner<3, 3>();
+  const Mat3 Q = A.topRightCorner<3, 3>();
+  if (!inverse_spd3(P, Pi)) return false;
+  const Mat3 K = Pi * Q;
+  // Upper triangle of T = S - Q^T K (symmetric: Q^T P^-1 Q).
+  Mat3 T;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) T(i, j) = S(i, j) - Q.col(i).dot(K.col(j));
+  if (!inverse_spd3(T, Ti)) return false;
+  const Mat3 KTi = K * Ti;
+  Ai.topLeftCorner<3, 3>() = Pi + KTi * K.transpose();
+  Ai.topRightCorner<3, 3>() = -KTi;
+  Ai.bottomLeftCorner<3, 3>() = -KTi.transpose();
+  Ai.bottomRightCorner<3, 3>() = Ti;
+  return true;
+}
+
 int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
-  // A = L^T L and g = L^T b as a sum of fixed-size rank-1 updates, row by row:
-  // Eigen's general product would treat the dynamic inner size as a large GEMM,
-  // and dynamic-length column dot products pay their set-up 27 times.
+  Mat6 A, Ai;
+  Vec6 g;
+  normal_equations(L, b, A, g);
+  if (inverse_spd6(A, Ai) && certified(1.0 / Ai.trace(), A.trace())) {
+    x.noalias() = Ai * g;
+    x.noalias() += Ai * residual_normal(L, b, x);  // one refinement step
+    used_svd_ = false;
+    return 6;
+  }
+  return solve_general(L, b, x);
+}
+
+int PinvSolver::solve_general(const MatX6& L, const VecX& b, Vec6& x) {
+  // A = L^T L and g = L^T b as a sum of fixed-size rank-1 updates, row by row.
   Mat6 A = Mat6::Zero();
   Vec6 g = Vec6::Zero();
   for (Eigen::Index r = 0; r < L.rows(); ++r) {
@@ -61,24 +149,22 @@ int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
     A.noalias() += l * l.transpose();
     g += b[r] * l;
   }
-  Mat6 Ci;  // A^-1 = Ci^T Ci
-  if (cholesky_inverse_factor(A, Ci)) {
-    // sigma_max^2 = lambda_max(A) <= trace(A); sigma_min^2 = 1/||A^-1||_2 >= 1/||Ci||_F^2.
-    // If sigma_min/sigma_max >= threshold is certified, nothing is truncated.
-    const double lo = 1.0 / Ci.squaredNorm();
-    const double hi = A.trace();
-    if (std::isfinite(lo) && lo > kPinvThreshold * kPinvThreshold * hi) {
-      x.noalias() = Ci.transpose() * (Ci * g);
-      Vec6 Ltr = Vec6::Zero();  // one refinement step on the true residual: L^T (b - L x)
-      for (Eigen::Index r = 0; r < L.rows(); ++r) {
-        const Vec6 l = L.row(r).transpose();
-        Ltr += (b[r] - l.dot(x)) * l;
-      }
-      x.noalias() += Ci.transpose() * (Ci * Ltr);
-      used_svd_ = false;
-      return 6;
+  Mat6 Ci;  // A^-1 = Ci^T Ci, so trace(A^-1) = ||Ci||_F^2
+  if (cholesky_inverse_factor(A, Ci) && certified(1.0 / Ci.squaredNorm(), A.trace())) {
+    x.noalias() = Ci.transpose() * (Ci * g);
+    Vec6 Ltr = Vec6::Zero();  // one refinement step on the true residual: L^T (b - L x)
+    for (Eigen::Index r = 0; r < L.rows(); ++r) {
+      const Vec6 l = L.row(r).transpose();
+      Ltr += (b[r] - l.dot(x)) * l;
     }
+    x.noalias() += Ci.transpose() * (Ci * Ltr);
+    used_svd_ = false;
+    return 6;
   }
+  return solve_svd(L, b, x);
+}
+
+int PinvSolver::solve_svd(const MatX6& L, const VecX& b, Vec6& x) {
   used_svd_ = true;
   L_ = L;  // same size as allocated: no allocation
   svd_.compute(L_);

@@ -13,24 +13,45 @@ inline constexpr double kPinvThreshold = 1e-6;
 /// Full pseudo-inverse (6 x 2N) by SVD. Reference implementation; allocates.
 Mat6X pinv(const MatX6& L, double threshold = kPinvThreshold);
 
+/// Inverse of a symmetric positive definite 6x6 matrix by 3x3 blocks: with
+/// A = [P Q; Q^T S] and the Schur complement T = S - Q^T P^-1 Q,
+/// A^-1 = [P^-1 + K T^-1 K^T, -K T^-1; -T^-1 K^T, T^-1], K = P^-1 Q
+/// (Golub & Van Loan, 4th ed., sec. 3.2.11). P^-1 and T^-1 by cofactors: two
+/// divisions and no square root on the dependency chain (Cholesky has six of
+/// each). Reads the upper triangle of A only. Returns false unless every
+/// leading principal minor of P and of T is positive (A is then positive
+/// definite); Ai is then unspecified.
+bool inverse_spd6(const Mat6& A, Mat6& Ai);
+
 /// Solves x = pinv(L) b without allocating, after construction for a row count.
 ///
 /// Fast path: when a cheap bound certifies that every singular value of L is
 /// above the threshold, nothing is truncated and pinv(L) b = (L^T L)^-1 L^T b,
-/// solved by Cholesky plus one step of iterative refinement (residual taken on
-/// L itself), which restores the accuracy lost by squaring the condition.
-/// Otherwise the truncated SVD. Both give the same x up to rounding: within
-/// about cond(L) eps ||pinv(L)|| ||b|| (tests/unit/test_pinv.cpp derives the bound).
+/// with one step of iterative refinement (residual taken on L itself), which
+/// restores the accuracy lost by squaring the condition. The certificate:
+/// sigma_max^2 = lambda_max(A) <= trace(A) and sigma_min^2 = 1/lambda_max(A^-1)
+/// >= 1/trace(A^-1) for A = L^T L. Otherwise the truncated SVD. Both give the
+/// same x up to rounding: within about cond(L) eps ||pinv(L)|| ||b||
+/// (tests/unit/test_pinv.cpp derives the bound).
+///
+/// solve() takes A^-1 by 3x3 blocks (inverse_spd6) and falls back to
+/// solve_general() whenever that is not certified; solve_general() is the
+/// previous method (Cholesky with the same certificate, else the SVD), kept as
+/// the reference the fast path is tested against.
 class PinvSolver {
  public:
   explicit PinvSolver(Eigen::Index rows);
 
-  /// x = pinv(L) b. Returns the rank used (6 on the fast path).
+  /// x = pinv(L) b. Returns the rank used (6 on the fast paths).
   int solve(const MatX6& L, const VecX& b, Vec6& x);
+  /// The same by Cholesky of L^T L under the same certificate, else the SVD.
+  int solve_general(const MatX6& L, const VecX& b, Vec6& x);
   /// Whether the last solve needed the SVD (L near rank-deficient).
   bool last_used_svd() const { return used_svd_; }
 
  private:
+  int solve_svd(const MatX6& L, const VecX& b, Vec6& x);
+
   Eigen::JacobiSVD<MatX> svd_;  // thin U/V need a dynamic column count
   MatX L_;
   bool used_svd_ = false;

@@ -1,9 +1,12 @@
 #pragma once
 // Summary statistics of a set of trial rows (one Monte Carlo run or one sweep
-// cell). Keeps two doubles per trial for the exact percentiles; rows themselves
-// are not kept.
+// cell), in memory that does not grow with the trial count: integer values
+// (iterations, settle iterations) as counts per value, real values exactly up
+// to QuantileSketch::kExactLimit of them and by a log-linear histogram beyond
+// (docs/performance.md, "Statistics in flat memory"). Rows themselves are not kept.
 #include <array>
 #include <cstdint>
+#include <map>
 #include <utility>
 #include <vector>
 
@@ -16,6 +19,58 @@ namespace ibvs::experiment {
 double quantile(std::vector<double> v, double p);
 /// Wilson score interval of a binomial proportion k/n (95 % for z = 1.96); [0, 1] for n = 0.
 std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, double z = 1.959963984540054);
+
+/// Non-negative integers as a count per value: memory O(largest value), and
+/// quantiles equal to those of the sorted values, bit for bit.
+class IntHistogram {
+ public:
+  void add(int v);  // v >= 0
+  std::uint64_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  /// The k-th smallest value (0-based, k < size()).
+  double nth(std::uint64_t k) const;
+
+ private:
+  std::vector<std::uint64_t> counts_;
+  std::uint64_t n_ = 0;
+};
+double quantile(const IntHistogram& h, double p);
+
+/// Real values for quantiles. Up to kExactLimit values are kept and the
+/// quantiles are exact (those of quantile(std::vector)); past that every value
+/// goes into a log-linear histogram: a finite double falls into the bucket of
+/// its sign, exponent and leading kMantissaBits mantissa bits, read as the
+/// middle of that bucket. The k-th smallest value is then off by at most
+/// kRelativeError of itself (|v| >= 2^-1022; below that by less than 2^-1032),
+/// so is a quantile of non-negative values (an interpolation of two of them).
+/// Buckets are pure bit operations: the state, hence every quantile, depends
+/// only on the multiset of values added, not on their order or the machine.
+class QuantileSketch {
+ public:
+  static constexpr std::size_t kExactLimit = std::size_t{1} << 16;
+  static constexpr int kMantissaBits = 10;
+  static constexpr double kRelativeError = 1.0 / (1 << (kMantissaBits + 1));  // 2^-11 = 0.049 %
+
+  void add(double v);
+  std::uint64_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  /// Whether quantiles are still exact (size() <= kExactLimit).
+  bool exact() const { return n_ <= kExactLimit; }
+  /// Distinct buckets in use (0 while exact): the sketch's memory is about 64 bytes each.
+  std::size_t buckets() const { return buckets_.size(); }
+  /// The k-th smallest value (0-based, k < size()), within the bound once not exact;
+  /// NaNs sort after +inf.
+  double nth(std::uint64_t k) const;
+  double quantile(double p) const;
+
+ private:
+  void bin(double v);
+
+  std::vector<double> exact_;                       // while exact()
+  std::map<std::uint64_t, std::uint64_t> buckets_;  // order-preserving key >> shift -> count
+  std::uint64_t n_ = 0, nan_ = 0;
+};
+inline double quantile(const QuantileSketch& s, double p) { return s.quantile(p); }
 
 class CellStats {
  public:
@@ -31,22 +86,23 @@ class CellStats {
   double success_rate() const;
   std::pair<double, double> success_interval() const { return wilson_interval(successes(), decided()); }
   /// Iterations of the converged trials.
-  const std::vector<double>& iterations() const { return iterations_; }
+  const IntHistogram& iterations() const { return iterations_; }
   /// Final depth_error_pct_mean of the decided trials that produced a row.
-  const std::vector<double>& depth_errors() const { return depth_errors_; }
+  const QuantileSketch& depth_errors() const { return depth_errors_; }
   /// depth_settle_5pct / depth_settle_1pct of those trials that settled (j = 0: 5 %, 1: 1 %);
   /// the others never did (their count is depth_errors().size() minus this size).
-  const std::vector<double>& settle(int j) const { return settle_[static_cast<std::size_t>(j)]; }
+  const IntHistogram& settle(int j) const { return settle_[static_cast<std::size_t>(j)]; }
   /// nees_mean of the decided trials whose estimator reports zstd.
-  const std::vector<double>& nees() const { return nees_; }
+  const QuantileSketch& nees() const { return nees_; }
   /// final_true_error_norm_px of the decided trials that produced a row.
-  const std::vector<double>& true_errors() const { return true_errors_; }
+  const QuantileSketch& true_errors() const { return true_errors_; }
 
  private:
   std::uint64_t done_ = 0, redraws_ = 0;
   std::array<std::uint64_t, kOutcomes> counts_{};
-  std::vector<double> iterations_, depth_errors_, nees_, true_errors_;
-  std::array<std::vector<double>, 2> settle_;
+  IntHistogram iterations_;
+  QuantileSketch depth_errors_, nees_, true_errors_;
+  std::array<IntHistogram, 2> settle_;
 };
 
 }  // namespace ibvs::experiment

@@ -1,0 +1,212 @@
+// The block (Schur) fast path of PinvSolver against matrices whose inverse or
+// pseudo-inverse is known by construction, against the general path it
+// replaced (Cholesky normal equations, else the SVD), and on the ViSP
+// trajectories, where the velocity must stay within 1e-13 of the general path's.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/QR>
+
+#include "ibvs/config/config.hpp"
+#include "ibvs/control/control_law.hpp"
+#include "ibvs/control/pinv.hpp"
+#include "ibvs/features/interaction.hpp"
+#include "ibvs/random/rng.hpp"
+#include "ibvs/sim/trial.hpp"
+#include "support/cli.hpp"
+
+using namespace ibvs;
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+MatX gaussian(Rng& rng, Eigen::Index r, Eigen::Index c) {
+  MatX M(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = rng.normal();
+  return M;
+}
+
+MatX orthonormal(Rng& rng, Eigen::Index r, Eigen::Index c) {
+  Eigen::HouseholderQR<MatX> qr(gaussian(rng, r, c));
+  return qr.householderQ() * MatX::Identity(r, c);
+}
+
+double norm2(const MatX& M) { return Eigen::JacobiSVD<MatX>(M).singularValues()[0]; }
+
+/// Singular values log-spaced from smax down to smax * spread.
+Vec6 spread_values(double smax, double spread) {
+  Vec6 s;
+  for (int i = 0; i < 6; ++i) s[i] = smax * std::pow(spread, i / 5.0);
+  return s;
+}
+
+/// L of random points in front of the camera (x, y within the usual field of view).
+MatX6 random_interaction(Rng& rng, int n) {
+  Points3 X(3, n);
+  for (int i = 0; i < n; ++i) {
+    const double z = rng.uniform(0.3, 3);
+    const double x = rng.uniform(-0.5, 0.5);
+    const double y = rng.uniform(-0.4, 0.4);
+    X.col(i) = Vec3(x * z, y * z, z);
+  }
+  VecX s(2 * n), Z(n);
+  project(X, s, Z);
+  MatX6 L(2 * n, 6);
+  stack_interaction(s, Z, L);
+  return L;
+}
+
+}  // namespace
+
+TEST_CASE("inverse_spd6 matches the inverse known by construction, down to cond 1e12", "[pinv][pinv_fast]") {
+  // A = V diag(l) V^T  =>  A^-1 = V diag(1/l) V^T; a backward-stable inverse is
+  // off by at most a small multiple of cond(A) eps |A^-1|.
+  Rng rng(51, 0);
+  for (double spread : {1.0, 1e-2, 1e-5, 1e-8, 1e-10, 1e-12}) {
+    for (int rep = 0; rep < 20; ++rep) {
+      const double lmax = std::exp(rng.uniform(-6, 6));
+      const Vec6 l = spread_values(lmax, spread);
+      const Mat6 V = orthonormal(rng, 6, 6);
+      const Mat6 A = V * l.asDiagonal() * V.transpose();
+      const Mat6 Aknown = V * l.cwiseInverse().asDiagonal() * V.transpose();
+      Mat6 Ai;
+      INFO("spread " << spread << ", rep " << rep);
+      REQUIRE(inverse_spd6(A, Ai));
+      const double cond = 1 / spread;
+      CHECK(norm2(Ai - Aknown) <= 50 * kEps * cond * norm2(Aknown));
+      CHECK(norm2(Ai - Ai.transpose()) <= 50 * kEps * cond * norm2(Aknown));
+      // trace(A^-1) = sum 1/l: the certificate's lower bound on sigma_min^2.
+      CHECK(Ai.trace() == Approx(l.cwiseInverse().sum()).epsilon(50 * kEps * cond));
+    }
+  }
+}
+
+TEST_CASE("inverse_spd6 refuses matrices that are not positive definite", "[pinv][pinv_fast]") {
+  Rng rng(52, 0);
+  for (int neg = 0; neg < 6; ++neg) {
+    for (int rep = 0; rep < 10; ++rep) {
+      Vec6 l = spread_values(1.0, 1e-3);
+      l[neg] = -l[neg];  // one negative eigenvalue: indefinite
+      const Mat6 V = orthonormal(rng, 6, 6);
+      const Mat6 A = V * l.asDiagonal() * V.transpose();
+      Mat6 Ai;
+      INFO("negative eigenvalue " << neg);
+      CHECK_FALSE(inverse_spd6(A, Ai));
+    }
+  }
+  // Exactly singular (rank 5, 3) and zero.
+  Mat6 Ai;
+  for (int rank : {0, 3, 5}) {
+    Vec6 l = Vec6::Zero();
+    for (int i = 0; i < rank; ++i) l[i] = 1.0 + i;
+    const Mat6 V = Mat6::Identity();
+    const Mat6 A = V * l.asDiagonal() * V.transpose();
+    INFO("rank " << rank);
+    CHECK_FALSE(inverse_spd6(A, Ai));
+  }
+  // The translational block positive but the Schur complement not: P = I, S = Q^T Q.
+  Mat6 A = Mat6::Identity();
+  const Mat3 Q = gaussian(rng, 3, 3);
+  A.topRightCorner<3, 3>() = Q;
+  A.bottomLeftCorner<3, 3>() = Q.transpose();
+  A.bottomRightCorner<3, 3>() = Q.transpose() * Q;  // T = 0
+  CHECK_FALSE(inverse_spd6(A, Ai));
+}
+
+TEST_CASE("PinvSolver fast path: the known pseudo-inverse, the general path, the same rank decisions",
+          "[pinv][pinv_fast]") {
+  Rng rng(53, 0);
+  for (double spread : {1.0, 1e-2, 1e-4, 1e-5, 2e-6, 1.2e-6, 5e-7, 1e-9}) {
+    for (Eigen::Index rows : {6, 8, 12, 20}) {
+      for (int rep = 0; rep < 10; ++rep) {
+        const double smax = std::exp(rng.uniform(-3, 3));
+        const Vec6 s = spread_values(smax, spread);
+        const MatX U = orthonormal(rng, rows, 6);
+        const MatX V = orthonormal(rng, 6, 6);
+        const MatX6 L = U * s.asDiagonal() * V.transpose();
+        // Truncated like ViSP: values at or below 1e-6 s_max dropped.
+        Vec6 inv = Vec6::Zero();
+        double smin_kept = smax;
+        int rank = 0;
+        for (int i = 0; i < 6; ++i)
+          if (s[i] > kPinvThreshold * smax) inv[i] = 1 / s[i], smin_kept = std::min(smin_kept, s[i]), ++rank;
+        const Mat6X Aplus = V * inv.asDiagonal() * U.transpose();
+        const double cond = smax / smin_kept, nP = norm2(Aplus);
+        VecX b(rows);
+        for (Eigen::Index i = 0; i < rows; ++i) b[i] = rng.normal();
+
+        PinvSolver fast(rows), general(rows);
+        Vec6 x, xg;
+        const int r = fast.solve(L, b, x);
+        const int rg = general.solve_general(L, b, xg);
+        INFO("rows " << rows << ", spread " << spread << ", cond " << cond << ", fast svd " << fast.last_used_svd()
+                     << ", general svd " << general.last_used_svd());
+        CHECK(r == rank);
+        CHECK(rg == rank);
+        CHECK((x - Aplus * b).norm() <= 100 * kEps * cond * nP * b.norm());
+        CHECK((x - xg).norm() <= 100 * kEps * cond * nP * b.norm());
+        if (spread >= 1e-5) CHECK_FALSE(fast.last_used_svd());  // certified far from the threshold
+        if (rank < 6) CHECK(fast.last_used_svd());
+      }
+    }
+  }
+}
+
+TEST_CASE("PinvSolver fast path agrees with the general path on interaction matrices", "[pinv][pinv_fast]") {
+  Rng rng(54, 0);
+  for (int rep = 0; rep < 500; ++rep) {
+    const int n = 3 + rep % 6;
+    const MatX6 L = random_interaction(rng, n);
+    VecX b(2 * n);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = 0.1 * rng.normal();
+    const Eigen::JacobiSVD<MatX> svd(L);
+    const double cond = svd.singularValues()[0] / svd.singularValues()[5];
+    PinvSolver fast(2 * n), general(2 * n);
+    Vec6 x, xg;
+    CHECK(fast.solve(L, b, x) == 6);
+    general.solve_general(L, b, xg);
+    const Mat6X P = pinv(L);  // SVD: the independent reference
+    INFO("n " << n << ", cond " << cond);
+    CHECK(fast.last_used_svd() == general.last_used_svd());
+    CHECK((x - P * b).norm() <= 100 * kEps * cond * norm2(P) * b.norm());
+    CHECK((x - xg).norm() <= 100 * kEps * cond * norm2(P) * b.norm());
+  }
+}
+
+TEST_CASE("ViSP trajectories: every velocity within 1e-13 of the general path's", "[pinv][pinv_fast][visp]") {
+  for (const char* name : {"visp-tutorial-constant", "visp-tutorial-adaptive", "six-points"}) {
+    for (const Interaction mode : {Interaction::current, Interaction::desired, Interaction::mean}) {
+      Config c = config::load(test::data_path(std::string("visp/") + name + ".json"));
+      c.control.interaction = mode;
+      Workspace ws(c);
+      const TrialSetup setup = TrialSetup::nominal(c);
+      Trial t(c, ws, setup);
+      PinvSolver general(2 * ws.n);
+      double worst = 0;
+      int steps = 0;
+      while (t.status() == Status::running && steps < 3000) {
+        t.step();
+        if (t.rows() != steps + 1) break;  // stopped before computing a velocity
+        ++steps;
+        // The step left the L_hat and e it used in the workspace.
+        const MatX6& L_hat = mode == Interaction::current ? ws.L : mode == Interaction::mean ? ws.L_mean : ws.L_star;
+        Twist v;
+        Vec6 x;
+        general.solve_general(L_hat, ws.e, x);
+        const double lambda = c.control.adaptive ? (*c.control.adaptive)(x.cwiseAbs().maxCoeff()) : c.control.gain;
+        v = -lambda * x;
+        saturate(v, c.control.max_translation_velocity, c.control.max_rotation_velocity);
+        worst = std::max(worst, (v - t.velocity()).cwiseAbs().maxCoeff());
+      }
+      INFO(name << ", interaction " << static_cast<int>(mode) << ", " << steps << " steps, worst |dv| " << worst);
+      CHECK(steps > 50);
+      CHECK(worst <= 1e-13);
+    }
+  }
+}
