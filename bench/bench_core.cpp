@@ -4,7 +4,7 @@
 // whole runs.
 #include <benchmark/benchmark.h>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/features/interaction.hpp"
 #include "ibvs/geometry/se3.hpp"
 #include "ibvs/io/csv.hpp"

@@ -13,10 +13,10 @@
 #include <map>
 #include <string>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
-#include "ibvs/experiment/runner.hpp"
-#include "ibvs/experiment/stats.hpp"
+#include "ibvs/experiment/engines/runner.hpp"
+#include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/random/rng.hpp"
 
 namespace {

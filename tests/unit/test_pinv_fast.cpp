@@ -11,7 +11,7 @@
 
 #include <Eigen/QR>
 
-#include "ibvs/config/config.hpp"
+#include "ibvs/scenario/config.hpp"
 #include "ibvs/control/control_law.hpp"
 #include "ibvs/control/pinv.hpp"
 #include "ibvs/features/interaction.hpp"

@@ -9,7 +9,7 @@
 #include <limits>
 #include <vector>
 
-#include "ibvs/experiment/stats.hpp"
+#include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/random/rng.hpp"
 
 using namespace ibvs;
