@@ -158,7 +158,7 @@ TEST_CASE("ReorderBuffer releases items in order whatever order they arrive in",
 }
 
 TEST_CASE("quantile and the Wilson interval match closed forms", "[mc]") {
-  CHECK(std::isnan(experiment::quantile({}, 0.5)));
+  CHECK(std::isnan(experiment::quantile(std::vector<double>{}, 0.5)));
   CHECK(experiment::quantile({7}, 0.9) == 7);
   CHECK(experiment::quantile({4, 1, 3, 2}, 0.5) == Approx(2.5));
   CHECK(experiment::quantile({4, 1, 3, 2}, 0.9) == Approx(3.7));  // pos 2.7 between 3 and 4

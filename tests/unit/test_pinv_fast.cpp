@@ -65,8 +65,11 @@ MatX6 random_interaction(Rng& rng, int n) {
 }  // namespace
 
 TEST_CASE("inverse_spd6 matches the inverse known by construction, down to cond 1e12", "[pinv][pinv_fast]") {
-  // A = V diag(l) V^T  =>  A^-1 = V diag(1/l) V^T; a backward-stable inverse is
-  // off by at most a small multiple of cond(A) eps |A^-1|.
+  // A = V diag(l) V^T  =>  A^-1 = V diag(1/l) V^T. The block inverse is not
+  // backward stable like Cholesky: its error grows like eps cond(A) cond(P)
+  // |A^-1| (P the leading 3x3 block; at most ~20 eps cond(A) cond(P) in the
+  // 2-norm over 120,000 random cases), which is why solve() takes it only for
+  // small cond(A) cond(P).
   Rng rng(51, 0);
   for (double spread : {1.0, 1e-2, 1e-5, 1e-8, 1e-10, 1e-12}) {
     for (int rep = 0; rep < 20; ++rep) {
@@ -75,14 +78,16 @@ TEST_CASE("inverse_spd6 matches the inverse known by construction, down to cond 
       const Mat6 V = orthonormal(rng, 6, 6);
       const Mat6 A = V * l.asDiagonal() * V.transpose();
       const Mat6 Aknown = V * l.cwiseInverse().asDiagonal() * V.transpose();
+      const Eigen::JacobiSVD<MatX> svdP(A.topLeftCorner<3, 3>());
+      const double condP = svdP.singularValues()[0] / svdP.singularValues()[2];
       Mat6 Ai;
-      INFO("spread " << spread << ", rep " << rep);
+      INFO("spread " << spread << ", rep " << rep << ", cond(P) " << condP);
       REQUIRE(inverse_spd6(A, Ai));
-      const double cond = 1 / spread;
-      CHECK(norm2(Ai - Aknown) <= 50 * kEps * cond * norm2(Aknown));
-      CHECK(norm2(Ai - Ai.transpose()) <= 50 * kEps * cond * norm2(Aknown));
+      const double tol = 50 * kEps * (1 / spread) * condP;
+      CHECK(norm2(Ai - Aknown) <= tol * norm2(Aknown));
+      CHECK(norm2(Ai - Ai.transpose()) <= tol * norm2(Aknown));
       // trace(A^-1) = sum 1/l: the certificate's lower bound on sigma_min^2.
-      CHECK(Ai.trace() == Approx(l.cwiseInverse().sum()).epsilon(50 * kEps * cond));
+      CHECK(std::abs(Ai.trace() - l.cwiseInverse().sum()) <= 6 * tol * norm2(Aknown));
     }
   }
 }
@@ -153,6 +158,10 @@ TEST_CASE("PinvSolver fast path: the known pseudo-inverse, the general path, the
         CHECK((x - xg).norm() <= 100 * kEps * cond * nP * b.norm());
         if (spread >= 1e-5) CHECK_FALSE(fast.last_used_svd());  // certified far from the threshold
         if (rank < 6) CHECK(fast.last_used_svd());
+        // cond(A) cond(P) <= 1 x 1: the blocks; cond(L) >= 1e4 (cond(A) >= 1e8): never.
+        if (spread == 1.0) CHECK(fast.last_used_blocks());
+        if (spread <= 1e-4) CHECK_FALSE(fast.last_used_blocks());
+        CHECK_FALSE(general.last_used_blocks());
       }
     }
   }
@@ -189,11 +198,12 @@ TEST_CASE("ViSP trajectories: every velocity within 1e-13 of the general path's"
       Trial t(c, ws, setup);
       PinvSolver general(2 * ws.n);
       double worst = 0;
-      int steps = 0;
+      int steps = 0, blocks = 0;
       while (t.status() == Status::running && steps < 3000) {
         t.step();
         if (t.rows() != steps + 1) break;  // stopped before computing a velocity
         ++steps;
+        blocks += ws.pinv.last_used_blocks();
         // The step left the L_hat and e it used in the workspace.
         const MatX6& L_hat = mode == Interaction::current ? ws.L : mode == Interaction::mean ? ws.L_mean : ws.L_star;
         Twist v;
@@ -206,6 +216,7 @@ TEST_CASE("ViSP trajectories: every velocity within 1e-13 of the general path's"
       }
       INFO(name << ", interaction " << static_cast<int>(mode) << ", " << steps << " steps, worst |dv| " << worst);
       CHECK(steps > 50);
+      CHECK(blocks == steps);  // the fast path is the one these scenes take, at every step
       CHECK(worst <= 1e-13);
     }
   }

@@ -107,7 +107,10 @@ bool certified(double lo, double hi) { return std::isfinite(lo) && lo > kPinvThr
 
 }  // namespace
 
-bool inverse_spd6(const Mat6& A, Mat6& Ai) {
+namespace {
+
+/// inverse_spd6, also giving trace(P^-1) for the accuracy bound.
+bool inverse_blocks(const Mat6& A, Mat6& Ai, double& trace_Pi) {
   Mat3 P, S, Pi, Ti;
   P = A.topLeftCorner<3, 3>();
   S = A.bottomRightCorner<3, 3>();
@@ -124,23 +127,51 @@ bool inverse_spd6(const Mat6& A, Mat6& Ai) {
   Ai.topRightCorner<3, 3>() = -KTi;
   Ai.bottomLeftCorner<3, 3>() = -KTi.transpose();
   Ai.bottomRightCorner<3, 3>() = Ti;
+  trace_Pi = Pi.trace();
   return true;
+}
+
+// The block inverse's error, measured on random SPD matrices (docs/performance.md):
+// ||Ai - A^-1||_F <= ~10 eps cond(A) cond(P) ||A^-1||_F, against ~eps cond(A) for
+// Cholesky. trace(M) trace(M^-1) >= cond(M) for SPD M, so
+// trace(A) trace(A^-1) trace(P) trace(P^-1) <= kBlockCondLimit keeps that
+// error delta below ~2e-7, and one refinement step takes x's error from
+// delta |x| to about delta^2 |x| (5e-14) plus the rounding floor the
+// Cholesky path has too. The certificate's trace(A) trace(A^-1) < 1e12 is
+// implied (trace(P) trace(P^-1) >= 9). The shipped scenes stay below 3e7.
+constexpr double kBlockCondLimit = 1e8;
+// A refinement step larger than this (max norms, relative to x) means the bound
+// above did not hold: the general path is taken instead.
+constexpr double kBlockStepLimit = 1e-6;
+
+}  // namespace
+
+bool inverse_spd6(const Mat6& A, Mat6& Ai) {
+  double trace_Pi;
+  return inverse_blocks(A, Ai, trace_Pi);
 }
 
 int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
   Mat6 A, Ai;
   Vec6 g;
+  double trace_Pi;
   normal_equations(L, b, A, g);
-  if (inverse_spd6(A, Ai) && certified(1.0 / Ai.trace(), A.trace())) {
+  const double trace_P = A(0, 0) + A(1, 1) + A(2, 2);
+  if (inverse_blocks(A, Ai, trace_Pi) && A.trace() * Ai.trace() * trace_P * trace_Pi <= kBlockCondLimit) {
     x.noalias() = Ai * g;
-    x.noalias() += Ai * residual_normal(L, b, x);  // one refinement step
-    used_svd_ = false;
-    return 6;
+    const Vec6 dx = Ai * residual_normal(L, b, x);  // one refinement step
+    x += dx;
+    if (dx.cwiseAbs().maxCoeff() <= kBlockStepLimit * x.cwiseAbs().maxCoeff()) {
+      used_svd_ = false;
+      used_blocks_ = true;
+      return 6;
+    }
   }
   return solve_general(L, b, x);
 }
 
 int PinvSolver::solve_general(const MatX6& L, const VecX& b, Vec6& x) {
+  used_blocks_ = false;
   // A = L^T L and g = L^T b as a sum of fixed-size rank-1 updates, row by row.
   Mat6 A = Mat6::Zero();
   Vec6 g = Vec6::Zero();

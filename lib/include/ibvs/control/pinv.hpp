@@ -34,10 +34,15 @@ bool inverse_spd6(const Mat6& A, Mat6& Ai);
 /// same x up to rounding: within about cond(L) eps ||pinv(L)|| ||b||
 /// (tests/unit/test_pinv.cpp derives the bound).
 ///
-/// solve() takes A^-1 by 3x3 blocks (inverse_spd6) and falls back to
-/// solve_general() whenever that is not certified; solve_general() is the
-/// previous method (Cholesky with the same certificate, else the SVD), kept as
-/// the reference the fast path is tested against.
+/// solve() takes A^-1 by 3x3 blocks (inverse_spd6), whose error grows like
+/// cond(A) cond(P) eps (P the translational 3x3 block; Cholesky's like
+/// cond(A) eps), so only where that product, bounded from above by traces,
+/// is small enough for the refinement step to bring x to rounding, and the
+/// step's size is checked too (lib/src/control/pinv.cpp, docs/performance.md).
+/// Otherwise, and whenever the blocks are not certified positive definite, it
+/// falls back to solve_general(): the previous method (Cholesky with the same
+/// certificate, else the SVD), kept as the reference the fast path is tested
+/// against.
 class PinvSolver {
  public:
   explicit PinvSolver(Eigen::Index rows);
@@ -48,6 +53,8 @@ class PinvSolver {
   int solve_general(const MatX6& L, const VecX& b, Vec6& x);
   /// Whether the last solve needed the SVD (L near rank-deficient).
   bool last_used_svd() const { return used_svd_; }
+  /// Whether the last solve() took the block path (false after solve_general()).
+  bool last_used_blocks() const { return used_blocks_; }
 
  private:
   int solve_svd(const MatX6& L, const VecX& b, Vec6& x);
@@ -55,6 +62,7 @@ class PinvSolver {
   Eigen::JacobiSVD<MatX> svd_;  // thin U/V need a dynamic column count
   MatX L_;
   bool used_svd_ = false;
+  bool used_blocks_ = false;
 };
 
 }  // namespace ibvs
