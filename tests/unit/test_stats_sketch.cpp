@@ -43,6 +43,15 @@ TEST_CASE("IntHistogram quantiles equal those of the sorted values, bit for bit"
     CHECK(h.size() == static_cast<std::uint64_t>(n));
     for (double p : kPs) CHECK(quantile(h, p) == quantile(v, p));
   }
+  // Values on both sides of the dense limit (a run with a large max_iterations).
+  IntHistogram big;
+  std::vector<double> w;
+  for (int i = 0; i < 3000; ++i) {
+    const int x = i % 3 == 0 ? static_cast<int>(rng.uniform() * 100) : static_cast<int>(rng.uniform() * 1e8);
+    big.add(x);
+    w.push_back(x);
+  }
+  for (double p : kPs) CHECK(quantile(big, p) == quantile(w, p));
   IntHistogram empty;
   CHECK(empty.empty());
   CHECK(std::isnan(quantile(empty, 0.5)));

@@ -28,8 +28,14 @@ constexpr std::uint64_t kPerPointColumns = 5;  // u, v, z, zhat, zstd
 /// Per-point estimator state allowed for when an estimator declares none (a 3-vector
 /// mean and 3x3 covariance and a few scalars).
 constexpr std::uint64_t kEstimatorDoublesPerPoint = 32;
-/// What a summary keeps per trial (iterations and depth error, for the percentiles).
+/// What a summary keeps per trial (the real values for the percentiles), up to
+/// kStatsExactTrials per cell (QuantileSketch::kExactLimit in experiment/records/stats.hpp);
+/// past that the values are binned: an allowance of 65,536 buckets of 64 bytes for each
+/// of the three real quantities (1,024 buckets per binade: values over 64 binades),
+/// whatever the trial count (docs/performance.md).
 constexpr std::uint64_t kStatsBytesPerTrial = 2 * kDouble;
+constexpr std::uint64_t kStatsExactTrials = std::uint64_t{1} << 16;
+constexpr std::uint64_t kStatsSketchBytes = 3 * 65536 * 64;
 
 std::uint64_t sat_mul(std::uint64_t a, std::uint64_t b) {
   if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) return std::numeric_limits<std::uint64_t>::max();
@@ -82,7 +88,9 @@ Estimate estimate(std::span<const Config* const> cells, const RunPlan& plan) {
     const Footprint f = footprint(*c);
     const std::uint64_t trials = std::max<std::uint64_t>(c->monte_carlo.trials, 1);
     e.trials = sat_add(e.trials, plan.keep_trial_stats ? trials : 1);
-    if (plan.keep_trial_stats) stats = sat_add(stats, sat_mul(trials, kStatsBytesPerTrial));
+    if (plan.keep_trial_stats)
+      stats = sat_add(stats, sat_add(sat_mul(std::min(trials, kStatsExactTrials), kStatsBytesPerTrial),
+                                     trials > kStatsExactTrials ? kStatsSketchBytes : 0));
     if (f.workspace_bytes > widest) {
       widest = f.workspace_bytes;
       widest_detail = fmt::format("{} points, estimator {} {}", c->points.cols(), c->estimator_type,

@@ -35,7 +35,7 @@ Footprint footprint(const Config& c);
 struct RunPlan {
   int threads = 1;              // requested; 0: OpenMP's default. Capped by the trial count
   bool traces = false;          // one trace per trial (`ibvs run`: its trace.csv)
-  bool keep_trial_stats = true;  // summaries keep two doubles per trial (mc, sweep)
+  bool keep_trial_stats = true;  // summaries keep two doubles per trial up to 65,536 per cell, then a fixed sketch (mc, sweep)
 };
 
 /// The totals of a plan, and what they are made of, for the message.

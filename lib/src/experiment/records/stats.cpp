@@ -61,16 +61,22 @@ double representative(std::uint64_t bucket) {
 
 void IntHistogram::add(int v) {
   assert(v >= 0);
+  ++n_;
+  if (v >= kDenseLimit) {
+    ++sparse_[v];
+    return;
+  }
   const auto i = static_cast<std::size_t>(std::max(v, 0));
   if (i >= counts_.size()) counts_.resize(i + 1, 0);
   ++counts_[i];
-  ++n_;
 }
 
 double IntHistogram::nth(std::uint64_t k) const {
   std::uint64_t seen = 0;
   for (std::size_t v = 0; v < counts_.size(); ++v)
     if ((seen += counts_[v]) > k) return static_cast<double>(v);
+  for (const auto& [v, count] : sparse_)
+    if ((seen += count) > k) return static_cast<double>(v);
   return TrialRow::nan;
 }
 

@@ -20,18 +20,23 @@ double quantile(std::vector<double> v, double p);
 /// Wilson score interval of a binomial proportion k/n (95 % for z = 1.96); [0, 1] for n = 0.
 std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, double z = 1.959963984540054);
 
-/// Non-negative integers as a count per value: memory O(largest value), and
-/// quantiles equal to those of the sorted values, bit for bit.
+/// Non-negative integers as a count per value: values below kDenseLimit in a
+/// vector indexed by value (at most 512 KiB), larger ones in a map, so memory
+/// is O(min(largest value, kDenseLimit) + distinct large values), never per
+/// trial; quantiles equal to those of the sorted values, bit for bit.
 class IntHistogram {
  public:
-  void add(int v);  // v >= 0
+  static constexpr int kDenseLimit = 1 << 16;
+
+  void add(int v);  // v >= 0 (negative values count as 0)
   std::uint64_t size() const { return n_; }
   bool empty() const { return n_ == 0; }
   /// The k-th smallest value (0-based, k < size()).
   double nth(std::uint64_t k) const;
 
  private:
-  std::vector<std::uint64_t> counts_;
+  std::vector<std::uint64_t> counts_;     // values < kDenseLimit
+  std::map<int, std::uint64_t> sparse_;  // values >= kDenseLimit
   std::uint64_t n_ = 0;
 };
 double quantile(const IntHistogram& h, double p);
