@@ -7,10 +7,11 @@ foreach(src ${IBVS_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE ibvs_lib benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE IBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-  # CI's check that every benchmark still builds and runs: each once, with a
-  # tiny minimum time, not timed (ctest -L bench; a no-op unless tests are on).
-  add_test(NAME bench.${name}.runs COMMAND ${name} --benchmark_min_time=0.001)
-  set_tests_properties(bench.${name}.runs PROPERTIES LABELS bench ENVIRONMENT "OMP_NUM_THREADS=2")
+  # CI's check that every benchmark still builds and runs: each benchmark one
+  # iteration (--benchmark_min_time=0), nothing timed. ctest -L bench.smoke
+  # runs only these; they exist only when the tests are on (enable_testing).
+  add_test(NAME bench.smoke.${name} COMMAND ${name} --benchmark_min_time=0)
+  set_tests_properties(bench.smoke.${name} PROPERTIES LABELS bench.smoke ENVIRONMENT "OMP_NUM_THREADS=2")
 endforeach()
 
 # ViSP's own loop (bench/visp/), for the comparison the README reports; built
@@ -30,5 +31,7 @@ if(IBVS_VISP_INCLUDE_DIR AND IBVS_OPENCV_INCLUDE_DIR AND IBVS_VISP_VS AND IBVS_V
                                                 ${IBVS_VISP_CORE} benchmark::benchmark)
   # ViSP 3.5's headers are C++17 (C++20 rejects their vpArray2D<T>() constructor names).
   set_target_properties(bench_visp_loop PROPERTIES CXX_STANDARD 17 RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  add_test(NAME bench.smoke.bench_visp_loop COMMAND bench_visp_loop --benchmark_min_time=0)
+  set_tests_properties(bench.smoke.bench_visp_loop PROPERTIES LABELS bench.smoke)
   message(STATUS "ViSP found: bench_visp_loop will be built")
 endif()
