@@ -8,3 +8,7 @@ target_link_libraries(ibvs_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nloh
 # The CLI's own options (warnings, sanitizers) apply to everything linking the library.
 target_link_libraries(ibvs_lib INTERFACE ibvs_options)
 set_target_properties(ibvs_lib PROPERTIES OUTPUT_NAME ibvs POSITION_INDEPENDENT_CODE ON)
+# The gpf's kernels are compiled for several instruction sets in one unit and
+# must give the same bits on each: no FMA contraction (docs/gpf-kernels.md).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/estimation/gpf_kernels.cpp
+                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

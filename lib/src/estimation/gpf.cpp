@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 
 #include "ibvs/estimation/registry.hpp"
+#include "gpf_kernels.hpp"
 #include "ibvs/estimation/ziggurat.hpp"
 #include "point_filter.hpp"
 
@@ -130,6 +131,9 @@ class Gpf final : public DepthEstimator {
   /// onto a few samples; K = 1 when the plain update is already healthy. Exact in
   /// the linear-Gaussian limit: N(m, P) l^a1 ... l^aK = N(m, P) l. update "plain"
   /// is one stage, the paper's update.
+  /// A stage is two passes over the particles (gpf_kernels.hpp): draw + move +
+  /// likelihood, then weights + every weighted sum (plus ESS-only passes while
+  /// the exponent is bisected).
   void update(Gaussian3& g, const Vec2& s, Rng& rng, double& ess, double& stages) {
     const Eigen::Index M = p_.particles;
     const double target = p_.target_ess * double(M);
@@ -139,96 +143,82 @@ class Gpf final : public DepthEstimator {
       ++k;
       const Eigen::LLT<Mat3> llt(g.cov);
       if (llt.info() != Eigen::Success) return;  // keep_spd makes this unreachable
-      draw(llt.matrixL(), rng);
-      Eigen::Index best = 0;
-      const double mx = log_likelihood(g.mean, s).maxCoeff(&best);
+      long best = 0;
+      const double mx = sample(llt.matrixL(), g.mean, s, rng, best);
       if (!std::isfinite(mx)) {  // every sample behind the camera: keep the belief
         ess = 0;
         break;
       }
-      lw_ -= mx;  // <= 0: in log space, so tiny likelihoods do not give 0/0
+      // lw_ - mx <= 0: in log space, so tiny likelihoods do not give 0/0.
+      gpf_kernels::Moments mo;
       const bool last = !p_.progressive || k >= p_.max_stages;
-      const double a = last ? left : exponent(left, target);
-      // eq. (13) unnormalized, tempered by a; exponent() already left w_ at a when it took all that was left
-      if (last || a != left) w_ = (a * lw_).exp();
-      const double W = w_.sum();
-      ess = W * W / w_.square().sum();
+      // eq. (13) unnormalized, tempered by a; the first try is the whole exponent left
+      K_.weights_moments(lw_.data(), d0_.data(), d1_.data(), d2_.data(), M, mx, left, w_.data(), &mo);
+      double a = left;
+      if (!last && mo.W * mo.W / mo.W2 < target) {
+        a = exponent(left, target, mx);
+        K_.weights_moments(lw_.data(), d0_.data(), d1_.data(), d2_.data(), M, mx, a, w_.data(), &mo);
+      }
+      ess = mo.W * mo.W / mo.W2;
       left = a < left ? left - a : 0;
       // Eq. (11) literally (argmax) only on the last stage: earlier ones are the tempering's own.
-      refit(g, W, p_.argmax && left == 0 ? best : -1);
+      refit(g, mo, p_.argmax && left == 0 ? Eigen::Index(best) : -1);
     }
     stages = k;
   }
 
-  /// The largest a in (0, left] with ESS(l^a) >= target, by bisection in log2(a)
-  /// (ESS falls as a grows); lw_ holds log l - max.
-  double exponent(double left, double target) {
-    if (ess_at(left) >= target) return left;
+  /// The largest a in (0, left) with ESS(l^a) >= target (ESS(l^left) is known to be
+  /// below), by bisection in log2(a) (ESS falls as a grows); lw_ - mx is log l - max.
+  double exponent(double left, double target, double mx) {
     double lo = std::log2(left) - 40, hi = std::log2(left);
     for (int i = 0; i < 12; ++i) {
       const double mid = 0.5 * (lo + hi);
-      (ess_at(std::exp2(mid)) >= target ? lo : hi) = mid;
+      (ess_at(std::exp2(mid), mx) >= target ? lo : hi) = mid;
     }
     return std::exp2(lo);
   }
 
-  double ess_at(double a) {
-    w_ = (a * lw_).exp();
-    const double W = w_.sum();
-    return W * W / w_.square().sum();
+  double ess_at(double a, double mx) {
+    double W = 0, W2 = 0;
+    K_.weights(lw_.data(), p_.particles, mx, a, w_.data(), &W, &W2);
+    return W * W / W2;
   }
 
   /// M samples of N(mean, L L^T), kept as deviations d = L n from the mean, so the
-  /// moments below are sums of small numbers (no cancellation, no centring pass).
-  void draw(const Mat3& L, Rng& rng) {
+  /// moments below are sums of small numbers (no cancellation, no centring pass);
+  /// lw_ = log-likelihood of s for the samples m + d (-inf behind the camera).
+  /// Returns max lw_ and its first index in best.
+  double sample(const Mat3& L, const Vec3& m, const Vec2& s, Rng& rng, long& best) {
     const Eigen::Index M = p_.particles;
     ziggurat::fill_normal(rng, normals_.data(), 3 * M);
-    const auto n0 = normals_.segment(0, M), n1 = normals_.segment(M, M), n2 = normals_.segment(2 * M, M);
-    d0_ = L(0, 0) * n0;
-    d1_ = L(1, 0) * n0 + L(1, 1) * n1;
-    d2_ = L(2, 0) * n0 + L(2, 1) * n1 + L(2, 2) * n2;
+    const gpf_kernels::Sample q{L(0, 0), L(1, 0), L(1, 1), L(2, 0), L(2, 1), L(2, 2), m[0], m[1], m[2],
+                                s.x(),   s.y(),   cam_.fx / sigma_px_, cam_.fy / sigma_px_, kMinDepth};
+    const bool cart = p_.common.param == Param::cartesian;
+    const double mx = (cart ? K_.sample_cartesian : K_.sample_inverse_depth)(
+        q, normals_.data(), M, d0_.data(), d1_.data(), d2_.data(), lw_.data(), &best);
+    if (!p_.robust) return mx;
+    // log((1 - eps) N + eps U) = max(a, b) + log1p(exp(-|a - b|)), a Gaussian, b uniform.
+    const double b = log_uniform_;
+    for (Eigen::Index j = 0; j < M; ++j) {
+      if (lw_[j] == kNegInf) continue;
+      const double a = log_gauss0_ + lw_[j];
+      lw_[j] = a > b ? a + std::log1p(std::exp(b - a)) : b + std::log1p(std::exp(a - b));
+    }
+    return lw_.maxCoeff(&best);
   }
 
-  /// lw_ = log-likelihood of s for the samples m + d; samples behind the camera get -inf.
-  const Arr& log_likelihood(const Vec3& m, const Vec2& s) {
-    const Eigen::Index M = p_.particles;
-    const double kx = cam_.fx / sigma_px_, ky = cam_.fy / sigma_px_;
-    if (p_.common.param == Param::cartesian) {
-      w_ = (m[2] + d2_).inverse();  // scratch: 1/Z
-      lw_ = (d2_ > kMinDepth - m[2])
-                .select(-0.5 * ((((m[0] + d0_) * w_) - s.x()) * kx).square() -
-                            0.5 * ((((m[1] + d1_) * w_) - s.y()) * ky).square(),
-                        kNegInf);
-    } else {
-      // (x, y) is the feature itself: the likelihood is Gaussian in the state.
-      lw_ = (d2_ > -m[2]).select(-0.5 * ((d0_ + (m[0] - s.x())) * kx).square() -
-                                     0.5 * ((d1_ + (m[1] - s.y())) * ky).square(),
-                                 kNegInf);
-    }
-    if (p_.robust) {
-      // log((1 - eps) N + eps U) = max(a, b) + log1p(exp(-|a - b|)), a Gaussian, b uniform.
-      const double b = log_uniform_;
-      for (Eigen::Index j = 0; j < M; ++j) {
-        if (lw_[j] == kNegInf) continue;
-        const double a = log_gauss0_ + lw_[j];
-        lw_[j] = a > b ? a + std::log1p(std::exp(b - a)) : b + std::log1p(std::exp(a - b));
-      }
-    }
-    return lw_;
-  }
-
-  /// The weighted moments (w_, sum W) as the new belief: mean + the weighted mean,
+  /// The weighted moments (mo, sum W) as the new belief: mean + the weighted mean,
   /// or + sample `best` (eq. 11); eq. (12) about it.
-  void refit(Gaussian3& g, double W, Eigen::Index best) {
-    const double iW = 1.0 / W;
-    const Vec3 mu((w_ * d0_).sum() * iW, (w_ * d1_).sum() * iW, (w_ * d2_).sum() * iW);
+  void refit(Gaussian3& g, const gpf_kernels::Moments& mo, Eigen::Index best) {
+    const double iW = 1.0 / mo.W;
+    const Vec3 mu(mo.s0 * iW, mo.s1 * iW, mo.s2 * iW);
     Mat3 C;
-    C(0, 0) = (w_ * d0_.square()).sum() * iW;
-    C(1, 1) = (w_ * d1_.square()).sum() * iW;
-    C(2, 2) = (w_ * d2_.square()).sum() * iW;
-    C(0, 1) = C(1, 0) = (w_ * d0_ * d1_).sum() * iW;
-    C(0, 2) = C(2, 0) = (w_ * d0_ * d2_).sum() * iW;
-    C(1, 2) = C(2, 1) = (w_ * d1_ * d2_).sum() * iW;
+    C(0, 0) = mo.s00 * iW;
+    C(1, 1) = mo.s11 * iW;
+    C(2, 2) = mo.s22 * iW;
+    C(0, 1) = C(1, 0) = mo.s01 * iW;
+    C(0, 2) = C(2, 0) = mo.s02 * iW;
+    C(1, 2) = C(2, 1) = mo.s12 * iW;
     // Eq. (12) about the new mean c: sum w (d - c)(d - c)^T = C - mu c^T - c mu^T + c c^T.
     const Vec3 c = best >= 0 ? Vec3(d0_[best], d1_[best], d2_[best])  // eq. (11): the most likely sample
                              : mu;                                      // Kotecha & Djuric's GPF
@@ -257,7 +247,8 @@ class Gpf final : public DepthEstimator {
   std::vector<Gaussian3> belief_;
   std::vector<char> active_;
   VecX ess_, stages_;
-  Arr normals_, d0_, d1_, d2_, lw_, w_;
+  Arr normals_, d0_, d1_, d2_, lw_, w_;  // structure of arrays: 3 M normals, then M each
+  const gpf_kernels::Table& K_ = gpf_kernels::dispatch();  // the best instruction set of this CPU
   bool started_ = false;
 };
 

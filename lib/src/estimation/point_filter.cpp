@@ -125,10 +125,41 @@ Gaussian3 prior_belief(const FilterCommon& c, const Vec2& s, const Mat2& Sigma_s
   return init(c.param, s, Sigma_s, Z, sZ);
 }
 
+bool safely_inside(const Mat3& S, double floor, double ceil, double rel) {
+  // For a symmetric S, every eigenvalue lies in [lambda_min, trace] once S is
+  // positive definite, so the eigen-solver's clamp to [max(floor, rel lambda_max), ceil]
+  // leaves S alone if S - 2 t I is positive definite with t = max(floor, rel trace)
+  // and trace < ceil / 2. The factors 2 are margins far above the solver's round-off
+  // (~1e-16 lambda_max against rel = 1e-12), so "inside" here implies "unchanged" there.
+  const double tr = S(0, 0) + S(1, 1) + S(2, 2);
+  if (!(tr > 0 && tr < 0.5 * ceil)) return false;
+  const double t = 2 * std::max(floor, rel * tr);
+  // Unrolled 3x3 Cholesky of S - t I: every pivot must be positive.
+  const double a = S(0, 0) - t;
+  if (!(a > 0)) return false;
+  const double l10 = S(1, 0) / std::sqrt(a), l20 = S(2, 0) / std::sqrt(a);
+  const double b = S(1, 1) - t - l10 * l10;
+  if (!(b > 0)) return false;
+  const double l21 = (S(2, 1) - l20 * l10) / std::sqrt(b);
+  const double c = S(2, 2) - t - l20 * l20 - l21 * l21;
+  return c > 0;
+}
+
 void keep_spd(Param m, Mat3& cov, const Mat3& fallback) {
   // Floors far below any physical variance (m^2, or normalized^2 and (1/m)^2).
   (void)m;
-  make_spd(cov, 1e-20, 1e6, 1e-12, fallback);
+  constexpr double floor = 1e-20, ceil = 1e6, rel = 1e-12;
+  // The common case, a healthy covariance: make_spd would return its symmetric
+  // part unchanged; a Cholesky pre-check (~20 ns) proves it without the
+  // iterative eigen-decomposition (~330 ns). Same bits either way.
+  if (cov.allFinite()) {
+    const Mat3 S = 0.5 * (cov + cov.transpose());
+    if (safely_inside(S, floor, ceil, rel)) {
+      cov = S;
+      return;
+    }
+  }
+  make_spd(cov, floor, ceil, rel, fallback);
 }
 
 }  // namespace ibvs::point_model

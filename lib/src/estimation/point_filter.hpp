@@ -41,7 +41,12 @@ Mat2 feature_cov(const Pinhole& cam, double sigma_px);
 /// The prior belief of a point first seen at s (paper eq. 9), at the prior
 /// depth, or at depth Z0 when given (> 0: sequential initialization).
 Gaussian3 prior_belief(const FilterCommon& c, const Vec2& s, const Mat2& Sigma_s, double Z0 = 0);
-/// Limits of make_spd for the parametrization.
+/// Limits of make_spd for the parametrization. Same result as make_spd with
+/// those limits, bit for bit; a Cholesky pre-check skips the eigen-solver when
+/// the covariance is safely positive definite (the common case).
 void keep_spd(Param m, Mat3& cov, const Mat3& fallback);
+/// Whether the symmetric S has every eigenvalue in [2 max(floor, rel trace), ceil / 2]
+/// (a sufficient condition, checked by Cholesky): make_spd leaves it unchanged then.
+bool safely_inside(const Mat3& S, double floor, double ceil, double rel);
 
 }  // namespace ibvs::point_model

@@ -1,0 +1,354 @@
+// The gpf's particle kernels (gpf_kernels.hpp), one body compiled three times:
+// plain x86-64 (SSE2), AVX2 and AVX-512F, via GCC/Clang's target attribute on
+// thin wrappers around always-inlined bodies. This unit is compiled with
+// -ffp-contract=off (lib/CMakeLists.txt) and without -ffast-math, so the
+// compiler may only vectorize what keeps every IEEE operation as written:
+// each path computes the same operations in the same order, only several
+// elements at a time. Sums use four interleaved partial sums (fixed lane count
+// on every path), exp uses only +, -, *, / and bit moves.
+#include "gpf_kernels.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string_view>
+
+namespace ibvs::gpf_kernels {
+namespace {
+
+#define IBVS_INLINE [[gnu::always_inline]] inline
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+IBVS_INLINE std::uint64_t bits(double x) {
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+IBVS_INLINE double from_bits(std::uint64_t u) {
+  double x;
+  std::memcpy(&x, &u, sizeof x);
+  return x;
+}
+
+/// floor(v) for |v| < 2^51: round to nearest by the 1.5 2^52 shift, then step down if above.
+IBVS_INLINE double floor_small(double v) {
+  const double r = (v + 0x1.8p52) - 0x1.8p52;
+  return r > v ? r - 1.0 : r;
+}
+
+/// 2^b for an integer-valued b in [-1022, 1023]: its biased exponent b + 1023 read
+/// off the mantissa of (b + 1023) + 2^52 and moved into the exponent field.
+IBVS_INLINE double pow2i(double b) {
+  const std::uint64_t e = bits((b + 1023.0) + 0x1p52) - bits(0x1p52);
+  return from_bits(e << 52);
+}
+
+/// exp(x) by the Cephes rational approximation (Moshier), operation for operation
+/// as Eigen 3.4's packet exp for doubles without FMA (pexp_double with SSE2): so the
+/// weights keep the bits of the former Eigen-expression code. x is clamped to
+/// +-709.784 (so exp(-inf) is the tiny positive exp(-709.784), as Eigen's), and
+/// 2^n is applied in four factors 2^b 2^b 2^b 2^(n - 3b), b = floor(n / 4).
+IBVS_INLINE double exp_body(double x0) {
+  double x = x0 < 709.784 ? x0 : 709.784;
+  x = x > -709.784 ? x : -709.784;
+  double fx = 1.4426950408889634073599 * x;
+  fx = fx + 0.5;
+  fx = floor_small(fx);
+  const double t = fx * 0.693145751953125;
+  const double z = fx * 1.42860682030941723212e-6;
+  x = x - t;
+  x = x - z;
+  const double x2 = x * x;
+  double px = 1.26177193074810590878e-4 * x2;
+  px = px + 3.02994407707441961300e-2;
+  px = px * x2;
+  px = px + 9.99999999999999999910e-1;
+  px = px * x;
+  double qx = 3.00198505138664455042e-6 * x2;
+  qx = qx + 2.52448340349684104192e-3;
+  qx = qx * x2;
+  qx = qx + 2.27265548208155028766e-1;
+  qx = qx * x2;
+  qx = qx + 2.00000000000000000009e0;
+  x = px / (qx - px);
+  x = 2.0 * x;
+  x = x + 1.0;
+  const double b = floor_small(fx * 0.25);
+  const double c = pow2i(b);
+  double out = x * c;
+  out = out * c;
+  out = out * c;
+  out = out * pow2i(((fx - b) - b) - b);
+  return out > x0 ? out : x0;
+}
+
+/// The weight of sample j: w = exp(a (lw - mx)). A last odd element is Eigen's
+/// scalar tail, std::exp (the only libm call; identical on every path of one machine).
+IBVS_INLINE double weight(const double* lw, long j, double mx, double a) { return exp_body(a * (lw[j] - mx)); }
+IBVS_INLINE double weight_tail(const double* lw, long j, double mx, double a) { return std::exp(a * (lw[j] - mx)); }
+
+// The order of every sum of M terms t_j (Eigen 3.4's packet reduction with 2-wide
+// packets, two of them): four partial sums p_k = t_k + t_{k+4} + ..., over the first
+// 4 floor(M / 4) terms, combined as (p0 + p2 [+ t_{4q}]) + (p1 + p3 [+ t_{4q+1}]),
+// then + t_{M-1} when M is odd; M = 2, 3: t0 + t1 [+ t2]; M = 1: t0.
+
+constexpr int kW = 0, kW2 = 1, k0 = 2, k1 = 3, k2 = 4, k00 = 5, k11 = 6, k22 = 7, k01 = 8, k02 = 9, k12 = 10;
+constexpr int kTerms = 11;
+
+IBVS_INLINE void moment_terms(double w, double d0, double d1, double d2, double* t) {
+  t[kW] = w;
+  t[kW2] = w * w;
+  t[k0] = w * d0;
+  t[k1] = w * d1;
+  t[k2] = w * d2;
+  t[k00] = w * (d0 * d0);
+  t[k11] = w * (d1 * d1);
+  t[k22] = w * (d2 * d2);
+  t[k01] = (w * d0) * d1;
+  t[k02] = (w * d0) * d2;
+  t[k12] = (w * d1) * d2;
+}
+
+template <int K>
+IBVS_INLINE void add(double* r, const double* t) {
+  for (int i = 0; i < K; ++i) r[i] += t[i];
+}
+
+// Terms of element j: the weight (written to w[j]) and, for the moments, the rest.
+template <bool kAll>
+IBVS_INLINE void terms(const double* lw, const double* d0, const double* d1, const double* d2, long j, double mx,
+                       double a, bool tail, double* w, double* t) {
+  const double wj = tail ? weight_tail(lw, j, mx, a) : weight(lw, j, mx, a);
+  w[j] = wj;
+  if constexpr (kAll) {
+    moment_terms(wj, d0[j], d1[j], d2[j], t);
+  } else {
+    t[kW] = wj;
+    t[kW2] = wj * wj;
+  }
+}
+
+template <bool kAll>
+IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* d1, const double* d2, long M,
+                              double mx, double a, double* w, double* res) {
+  constexpr int K = kAll ? kTerms : 2;
+  const long n4 = M / 4 * 4, n2 = M / 2 * 2;
+  double t[K], u[K];
+  if (n2 == 0) {
+    terms<kAll>(lw, d0, d1, d2, 0, mx, a, true, w, res);
+    return;
+  }
+  if (n2 == 2) {
+    terms<kAll>(lw, d0, d1, d2, 0, mx, a, false, w, res);
+    terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
+    add<K>(res, t);
+  } else {
+    // Weights first (a plain elementwise loop, the vectorizer's easy case), then the sums.
+    for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
+    double p[4][K];
+    for (int k = 0; k < 4; ++k) {
+      if constexpr (kAll) {
+        moment_terms(w[k], d0[k], d1[k], d2[k], p[k]);
+      } else {
+        p[k][kW] = w[k];
+        p[k][kW2] = w[k] * w[k];
+      }
+    }
+    for (long j = 4; j < n4; j += 4) {
+      for (int k = 0; k < 4; ++k) {
+        if constexpr (kAll) {
+          moment_terms(w[j + k], d0[j + k], d1[j + k], d2[j + k], t);
+        } else {
+          t[kW] = w[j + k];
+          t[kW2] = w[j + k] * w[j + k];
+        }
+        add<K>(p[k], t);
+      }
+    }
+    add<K>(p[0], p[2]);
+    add<K>(p[1], p[3]);
+    if (n2 > n4) {
+      for (int k = 0; k < 2; ++k) {
+        if constexpr (kAll) {
+          moment_terms(w[n4 + k], d0[n4 + k], d1[n4 + k], d2[n4 + k], t);
+        } else {
+          t[kW] = w[n4 + k];
+          t[kW2] = w[n4 + k] * w[n4 + k];
+        }
+        add<K>(p[k], t);
+      }
+    }
+    for (int i = 0; i < K; ++i) res[i] = p[0][i] + p[1][i];
+  }
+  if (M > n2) {
+    terms<kAll>(lw, d0, d1, d2, M - 1, mx, a, true, w, u);
+    add<K>(res, u);
+  }
+}
+
+/// Max of lw with its first index, four lanes then combined (same answer as one scan).
+IBVS_INLINE double argmax(const double* lw, long M, long* best) {
+  if (M < 8) {
+    double mx = lw[0];
+    long b = 0;
+    for (long j = 1; j < M; ++j)
+      if (lw[j] > mx) mx = lw[j], b = j;
+    *best = b;
+    return mx;
+  }
+  double mx[4];
+  long bi[4];
+  for (int k = 0; k < 4; ++k) mx[k] = lw[k], bi[k] = k;
+  const long n4 = M / 4 * 4;
+  for (long j = 4; j < n4; j += 4)
+    for (int k = 0; k < 4; ++k) {
+      const bool gt = lw[j + k] > mx[k];
+      mx[k] = gt ? lw[j + k] : mx[k];
+      bi[k] = gt ? j + k : bi[k];
+    }
+  for (long j = n4; j < M; ++j) {
+    const int k = int(j - n4);
+    if (lw[j] > mx[k]) mx[k] = lw[j], bi[k] = j;
+  }
+  double m = mx[0];
+  long b = bi[0];
+  for (int k = 1; k < 4; ++k)
+    if (mx[k] > m || (mx[k] == m && bi[k] < b)) m = mx[k], b = bi[k];
+  *best = b;
+  return m;
+}
+
+/// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
+/// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
+IBVS_INLINE double sample_inverse_depth_body(const Sample& q, const double* n, long M, double* d0, double* d1,
+                                             double* d2, double* lw, long* best) {
+  const double* n0 = n;
+  const double* n1 = n + M;
+  const double* n2 = n + 2 * M;
+  const double ex = q.m0 - q.sx, ey = q.m1 - q.sy, lim = -q.m2;
+  for (long j = 0; j < M; ++j) {
+    const double a = q.l00 * n0[j];
+    const double b = q.l10 * n0[j] + q.l11 * n1[j];
+    const double c = (q.l20 * n0[j] + q.l21 * n1[j]) + q.l22 * n2[j];
+    d0[j] = a, d1[j] = b, d2[j] = c;
+    const double rx = (a + ex) * q.kx, ry = (b + ey) * q.ky;
+    const double v = -0.5 * (rx * rx) - 0.5 * (ry * ry);
+    lw[j] = c > lim ? v : kNegInf;
+  }
+  return argmax(lw, M, best);
+}
+
+/// The same for the cartesian state (X, Y, Z): the feature is (X / Z, Y / Z).
+IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long M, double* d0, double* d1,
+                                         double* d2, double* lw, long* best) {
+  const double* n0 = n;
+  const double* n1 = n + M;
+  const double* n2 = n + 2 * M;
+  const double lim = q.min_depth - q.m2;
+  for (long j = 0; j < M; ++j) {
+    const double a = q.l00 * n0[j];
+    const double b = q.l10 * n0[j] + q.l11 * n1[j];
+    const double c = (q.l20 * n0[j] + q.l21 * n1[j]) + q.l22 * n2[j];
+    d0[j] = a, d1[j] = b, d2[j] = c;
+    const double iz = 1.0 / (q.m2 + c);
+    const double rx = ((q.m0 + a) * iz - q.sx) * q.kx, ry = ((q.m1 + b) * iz - q.sy) * q.ky;
+    const double v = -0.5 * (rx * rx) - 0.5 * (ry * ry);
+    lw[j] = c > lim ? v : kNegInf;
+  }
+  return argmax(lw, M, best);
+}
+
+// One set of wrappers per instruction set; the attribute makes the inlined bodies
+// compile for it.
+#define IBVS_KERNELS(SUFFIX, ATTR)                                                                           \
+  ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
+                                            double* d2, double* lw, long* best) {                            \
+    return sample_inverse_depth_body(q, n, M, d0, d1, d2, lw, best);                                         \
+  }                                                                                                          \
+  ATTR double sample_cartesian_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1,     \
+                                        double* d2, double* lw, long* best) {                                \
+    return sample_cartesian_body(q, n, M, d0, d1, d2, lw, best);                                             \
+  }                                                                                                          \
+  ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
+    double r[2];                                                                                             \
+    weights_sums<false>(lw, nullptr, nullptr, nullptr, M, mx, a, w, r);                                     \
+    *W = r[kW], *W2 = r[kW2];                                                                                \
+  }                                                                                                          \
+  ATTR void weights_moments_##SUFFIX(const double* lw, const double* d0, const double* d1, const double* d2,  \
+                                     long M, double mx, double a, double* w, Moments* out) {                 \
+    double r[kTerms];                                                                                        \
+    weights_sums<true>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
+    *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
+  }                                                                                                          \
+  const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
+                             weights_moments_##SUFFIX};
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define IBVS_X86 1
+IBVS_KERNELS(generic, )
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))))
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))))
+#else
+IBVS_KERNELS(generic, )
+#endif
+
+Isa choose() {
+  Isa best = Isa::generic;
+  for (int i = kIsas - 1; i > 0; --i)
+    if (supported(Isa(i))) {
+      best = Isa(i);
+      break;
+    }
+  // A cap for measurements and for checking a path by hand.
+  if (const char* cap = std::getenv("IBVS_GPF_ISA")) {
+    for (int i = 0; i < kIsas; ++i)
+      if (std::string_view(cap) == name(Isa(i)) && int(best) > i) best = Isa(i);
+  }
+  return best;
+}
+
+}  // namespace
+
+bool supported(Isa isa) {
+  switch (isa) {
+    case Isa::generic: return true;
+#ifdef IBVS_X86
+    case Isa::avx2: return __builtin_cpu_supports("avx2");
+    case Isa::avx512: return __builtin_cpu_supports("avx512f");
+#endif
+    default: return false;
+  }
+}
+
+const Table& table(Isa isa) {
+#ifdef IBVS_X86
+  if (isa == Isa::avx512) return table_avx512;
+  if (isa == Isa::avx2) return table_avx2;
+#endif
+  (void)isa;
+  return table_generic;
+}
+
+Isa best() {
+  static const Isa b = choose();
+  return b;
+}
+
+const Table& dispatch() {
+  static const Table& t = table(best());
+  return t;
+}
+
+const char* name(Isa isa) {
+  switch (isa) {
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512";
+    default: return "generic";
+  }
+}
+
+double exp_fixed(double x) { return exp_body(x); }
+
+}  // namespace ibvs::gpf_kernels
