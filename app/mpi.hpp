@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "ibvs/config/config.hpp"
-#include "ibvs/experiment/engine.hpp"
+#include "ibvs/scenario/config.hpp"
+#include "ibvs/experiment/engines/engine.hpp"
 
 namespace ibvs::app::mpi {
 
