@@ -84,6 +84,75 @@ IBVS_INLINE double exp_body(double x0) {
   return out > x0 ? out : x0;
 }
 
+/// Two doubles as one value (GCC/Clang vector extension): elementwise IEEE
+/// operations, two lanes at a time on every target. U2 is the same 128 bits as
+/// two unsigned 64-bit integers (comparison masks, exponent bits).
+typedef double V2 __attribute__((vector_size(16)));
+typedef unsigned long long U2 __attribute__((vector_size(16)));
+
+IBVS_INLINE V2 load2(const double* p) {
+  V2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+IBVS_INLINE void store2(double* p, V2 v) { std::memcpy(p, &v, sizeof v); }
+template <class To, class From>
+IBVS_INLINE To bitcast(From f) {
+  static_assert(sizeof(To) == sizeof(From));
+  To t;
+  std::memcpy(&t, &f, sizeof t);
+  return t;
+}
+template <class Mask>
+IBVS_INLINE U2 mask2(Mask m) { return bitcast<U2>(m); }
+IBVS_INLINE V2 splat2(double x) { return V2{x, x}; }
+/// m ? a : b lane by lane, m a comparison mask (all ones or all zeros per lane).
+IBVS_INLINE V2 select2(U2 m, V2 a, V2 b) { return bitcast<V2>((m & bitcast<U2>(a)) | (~m & bitcast<U2>(b))); }
+
+IBVS_INLINE V2 floor_small2(V2 v) {
+  const V2 r = (v + splat2(0x1.8p52)) - splat2(0x1.8p52);
+  return select2(mask2(r > v), r - splat2(1.0), r);
+}
+IBVS_INLINE V2 pow2i2(V2 b) {
+  const U2 e = bitcast<U2>((b + splat2(1023.0)) + splat2(0x1p52)) - bitcast<U2>(splat2(0x1p52));
+  return bitcast<V2>(e << 52);
+}
+
+/// exp_body on two lanes: the same operations, in the same order, on each.
+IBVS_INLINE V2 exp_body2(V2 x0) {
+  V2 x = select2(mask2(x0 < splat2(709.784)), x0, splat2(709.784));
+  x = select2(mask2(x > splat2(-709.784)), x, splat2(-709.784));
+  V2 fx = splat2(1.4426950408889634073599) * x;
+  fx = fx + splat2(0.5);
+  fx = floor_small2(fx);
+  const V2 t = fx * splat2(0.693145751953125);
+  const V2 z = fx * splat2(1.42860682030941723212e-6);
+  x = x - t;
+  x = x - z;
+  const V2 x2 = x * x;
+  V2 px = splat2(1.26177193074810590878e-4) * x2;
+  px = px + splat2(3.02994407707441961300e-2);
+  px = px * x2;
+  px = px + splat2(9.99999999999999999910e-1);
+  px = px * x;
+  V2 qx = splat2(3.00198505138664455042e-6) * x2;
+  qx = qx + splat2(2.52448340349684104192e-3);
+  qx = qx * x2;
+  qx = qx + splat2(2.27265548208155028766e-1);
+  qx = qx * x2;
+  qx = qx + splat2(2.00000000000000000009e0);
+  x = px / (qx - px);
+  x = splat2(2.0) * x;
+  x = x + splat2(1.0);
+  const V2 b = floor_small2(fx * splat2(0.25));
+  const V2 c = pow2i2(b);
+  V2 out = x * c;
+  out = out * c;
+  out = out * c;
+  out = out * pow2i2(((fx - b) - b) - b);
+  return select2(mask2(out > x0), out, x0);
+}
+
 /// The weight of sample j: w = exp(a (lw - mx)). A last odd element is Eigen's
 /// scalar tail, std::exp (the only libm call; identical on every path of one machine).
 IBVS_INLINE double weight(const double* lw, long j, double mx, double a) { return exp_body(a * (lw[j] - mx)); }
@@ -130,7 +199,28 @@ IBVS_INLINE void terms(const double* lw, const double* d0, const double* d1, con
   }
 }
 
+
+/// The terms of elements j and j + 1 (lane 0 and 1), as moment_terms computes them.
 template <bool kAll>
+IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1, const double* d2, long j, V2* t) {
+  const V2 wv = load2(w + j);
+  t[kW] = wv;
+  t[kW2] = wv * wv;
+  if constexpr (kAll) {
+    const V2 a = load2(d0 + j), b = load2(d1 + j), c = load2(d2 + j);
+    t[k0] = wv * a;
+    t[k1] = wv * b;
+    t[k2] = wv * c;
+    t[k00] = wv * (a * a);
+    t[k11] = wv * (b * b);
+    t[k22] = wv * (c * c);
+    t[k01] = (wv * a) * b;
+    t[k02] = (wv * a) * c;
+    t[k12] = (wv * b) * c;
+  }
+}
+
+template <bool kAll, bool kExp2>
 IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* d1, const double* d2, long M,
                               double mx, double a, double* w, double* res) {
   constexpr int K = kAll ? kTerms : 2;
@@ -145,42 +235,36 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
     terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
     add<K>(res, t);
   } else {
-    // Weights first (a plain elementwise loop, the vectorizer's easy case), then the sums.
-    for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
-    double p[4][K];
-    for (int k = 0; k < 4; ++k) {
-      if constexpr (kAll) {
-        moment_terms(w[k], d0[k], d1[k], d2[k], p[k]);
-      } else {
-        p[k][kW] = w[k];
-        p[k][kW2] = w[k] * w[k];
-      }
+    // Weights first, then the sums. kExp2 (the generic build): two at a time by
+    // exp_body2, each lane exp_body's operations, since GCC leaves the plain loop
+    // scalar for SSE2; the wider paths vectorize the plain loop themselves, 4 or 8 wide.
+    if constexpr (kExp2) {
+      for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+    } else {
+      for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
     }
+    // Eigen's two packets as two 2-lane accumulators per sum: A holds (p0, p1),
+    // B (p2, p3). Lane-wise these are the same operations as four scalar partial
+    // sums, but the generic (SSE2) build runs them two at a time.
+    V2 A[K], B[K], T[K];
+    pair_terms<kAll>(w, d0, d1, d2, 0, A);
+    pair_terms<kAll>(w, d0, d1, d2, 2, B);
     for (long j = 4; j < n4; j += 4) {
-      for (int k = 0; k < 4; ++k) {
-        if constexpr (kAll) {
-          moment_terms(w[j + k], d0[j + k], d1[j + k], d2[j + k], t);
-        } else {
-          t[kW] = w[j + k];
-          t[kW2] = w[j + k] * w[j + k];
-        }
-        add<K>(p[k], t);
-      }
+      pair_terms<kAll>(w, d0, d1, d2, j, T);
+      for (int i = 0; i < K; ++i) A[i] += T[i];
+      pair_terms<kAll>(w, d0, d1, d2, j + 2, T);
+      for (int i = 0; i < K; ++i) B[i] += T[i];
     }
-    add<K>(p[0], p[2]);
-    add<K>(p[1], p[3]);
+    for (int i = 0; i < K; ++i) A[i] += B[i];
     if (n2 > n4) {
-      for (int k = 0; k < 2; ++k) {
-        if constexpr (kAll) {
-          moment_terms(w[n4 + k], d0[n4 + k], d1[n4 + k], d2[n4 + k], t);
-        } else {
-          t[kW] = w[n4 + k];
-          t[kW2] = w[n4 + k] * w[n4 + k];
-        }
-        add<K>(p[k], t);
-      }
+      pair_terms<kAll>(w, d0, d1, d2, n4, T);
+      for (int i = 0; i < K; ++i) A[i] += T[i];
     }
-    for (int i = 0; i < K; ++i) res[i] = p[0][i] + p[1][i];
+    for (int i = 0; i < K; ++i) {
+      double l[2];
+      std::memcpy(l, &A[i], sizeof l);
+      res[i] = l[0] + l[1];
+    }
   }
   if (M > n2) {
     terms<kAll>(lw, d0, d1, d2, M - 1, mx, a, true, w, u);
@@ -262,7 +346,7 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 // One set of wrappers per instruction set; the attribute makes the inlined bodies
 // compile for it.
-#define IBVS_KERNELS(SUFFIX, ATTR)                                                                           \
+#define IBVS_KERNELS(SUFFIX, ATTR, EXP2)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
     return sample_inverse_depth_body(q, n, M, d0, d1, d2, lw, best);                                         \
@@ -273,13 +357,13 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
   }                                                                                                          \
   ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
     double r[2];                                                                                             \
-    weights_sums<false>(lw, nullptr, nullptr, nullptr, M, mx, a, w, r);                                     \
+    weights_sums<false, EXP2>(lw, nullptr, nullptr, nullptr, M, mx, a, w, r);                                     \
     *W = r[kW], *W2 = r[kW2];                                                                                \
   }                                                                                                          \
   ATTR void weights_moments_##SUFFIX(const double* lw, const double* d0, const double* d1, const double* d2,  \
                                      long M, double mx, double a, double* w, Moments* out) {                 \
     double r[kTerms];                                                                                        \
-    weights_sums<true>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
+    weights_sums<true, EXP2>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
     *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
   }                                                                                                          \
   const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
@@ -287,11 +371,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1
-IBVS_KERNELS(generic, )
-IBVS_KERNELS(avx2, __attribute__((target("avx2"))))
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))))
+IBVS_KERNELS(generic, , true)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false)
 #else
-IBVS_KERNELS(generic, )
+IBVS_KERNELS(generic, , true)
 #endif
 
 Isa choose() {
