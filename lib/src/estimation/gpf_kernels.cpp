@@ -304,43 +304,71 @@ IBVS_INLINE double argmax(const double* lw, long M, long* best) {
   return m;
 }
 
+/// The loop of both: the inputs copied to locals and the buffers declared
+/// disjoint (__restrict), so the compiler may vectorize it (it did not when
+/// every store to a buffer might have changed q).
+template <bool kCart, bool kV2>
+IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const double* __restrict n1,
+                             const double* __restrict n2, long M, double* __restrict d0, double* __restrict d1,
+                             double* __restrict d2, double* __restrict lw) {
+  const double l00 = q.l00, l10 = q.l10, l11 = q.l11, l20 = q.l20, l21 = q.l21, l22 = q.l22;
+  const double m0 = q.m0, m1 = q.m1, m2 = q.m2, sx = q.sx, sy = q.sy, kx = q.kx, ky = q.ky;
+  const double ex = m0 - sx, ey = m1 - sy, lim = kCart ? q.min_depth - m2 : -m2;
+  long j0 = 0;
+  if constexpr (kV2) {
+    // The generic build: two lanes at a time, each lane the scalar loop's operations
+    // (GCC's cost model keeps that loop scalar for SSE2).
+    for (; j0 + 2 <= M; j0 += 2) {
+      const V2 u0 = load2(n0 + j0), u1 = load2(n1 + j0), u2 = load2(n2 + j0);
+      const V2 a = splat2(l00) * u0;
+      const V2 b = splat2(l10) * u0 + splat2(l11) * u1;
+      const V2 c = (splat2(l20) * u0 + splat2(l21) * u1) + splat2(l22) * u2;
+      store2(d0 + j0, a), store2(d1 + j0, b), store2(d2 + j0, c);
+      V2 rx, ry;
+      if constexpr (kCart) {
+        const V2 iz = splat2(1.0) / (splat2(m2) + c);
+        rx = ((splat2(m0) + a) * iz - splat2(sx)) * splat2(kx), ry = ((splat2(m1) + b) * iz - splat2(sy)) * splat2(ky);
+      } else {
+        rx = (a + splat2(ex)) * splat2(kx), ry = (b + splat2(ey)) * splat2(ky);
+      }
+      const V2 v = splat2(-0.5) * (rx * rx) - splat2(0.5) * (ry * ry);
+      store2(lw + j0, select2(mask2(c > splat2(lim)), v, splat2(kNegInf)));
+    }
+  }
+  for (long j = j0; j < M; ++j) {
+    const double a = l00 * n0[j];
+    const double b = l10 * n0[j] + l11 * n1[j];
+    const double c = (l20 * n0[j] + l21 * n1[j]) + l22 * n2[j];
+    d0[j] = a, d1[j] = b, d2[j] = c;
+    double rx, ry;
+    if constexpr (kCart) {
+      const double iz = 1.0 / (m2 + c);
+      rx = ((m0 + a) * iz - sx) * kx, ry = ((m1 + b) * iz - sy) * ky;
+    } else {
+      rx = (a + ex) * kx, ry = (b + ey) * ky;
+    }
+    const double v = -0.5 * (rx * rx) - 0.5 * (ry * ry);
+    // c > lim ? v : -inf as a bit select: with a ternary GCC computes v only on
+    // one branch (v might trap) and leaves the loop scalar.
+    const std::uint64_t keep = std::uint64_t(0) - std::uint64_t(c > lim);
+    lw[j] = from_bits((bits(v) & keep) | (bits(kNegInf) & ~keep));
+  }
+}
+
 /// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
 /// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
+template <bool kV2>
 IBVS_INLINE double sample_inverse_depth_body(const Sample& q, const double* n, long M, double* d0, double* d1,
                                              double* d2, double* lw, long* best) {
-  const double* n0 = n;
-  const double* n1 = n + M;
-  const double* n2 = n + 2 * M;
-  const double ex = q.m0 - q.sx, ey = q.m1 - q.sy, lim = -q.m2;
-  for (long j = 0; j < M; ++j) {
-    const double a = q.l00 * n0[j];
-    const double b = q.l10 * n0[j] + q.l11 * n1[j];
-    const double c = (q.l20 * n0[j] + q.l21 * n1[j]) + q.l22 * n2[j];
-    d0[j] = a, d1[j] = b, d2[j] = c;
-    const double rx = (a + ex) * q.kx, ry = (b + ey) * q.ky;
-    const double v = -0.5 * (rx * rx) - 0.5 * (ry * ry);
-    lw[j] = c > lim ? v : kNegInf;
-  }
+  sample_loop<false, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
   return argmax(lw, M, best);
 }
 
 /// The same for the cartesian state (X, Y, Z): the feature is (X / Z, Y / Z).
+template <bool kV2>
 IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long M, double* d0, double* d1,
                                          double* d2, double* lw, long* best) {
-  const double* n0 = n;
-  const double* n1 = n + M;
-  const double* n2 = n + 2 * M;
-  const double lim = q.min_depth - q.m2;
-  for (long j = 0; j < M; ++j) {
-    const double a = q.l00 * n0[j];
-    const double b = q.l10 * n0[j] + q.l11 * n1[j];
-    const double c = (q.l20 * n0[j] + q.l21 * n1[j]) + q.l22 * n2[j];
-    d0[j] = a, d1[j] = b, d2[j] = c;
-    const double iz = 1.0 / (q.m2 + c);
-    const double rx = ((q.m0 + a) * iz - q.sx) * q.kx, ry = ((q.m1 + b) * iz - q.sy) * q.ky;
-    const double v = -0.5 * (rx * rx) - 0.5 * (ry * ry);
-    lw[j] = c > lim ? v : kNegInf;
-  }
+  sample_loop<true, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
   return argmax(lw, M, best);
 }
 
@@ -349,11 +377,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 #define IBVS_KERNELS(SUFFIX, ATTR, EXP2)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
-    return sample_inverse_depth_body(q, n, M, d0, d1, d2, lw, best);                                         \
+    return sample_inverse_depth_body<EXP2>(q, n, M, d0, d1, d2, lw, best);                                         \
   }                                                                                                          \
   ATTR double sample_cartesian_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1,     \
                                         double* d2, double* lw, long* best) {                                \
-    return sample_cartesian_body(q, n, M, d0, d1, d2, lw, best);                                             \
+    return sample_cartesian_body<EXP2>(q, n, M, d0, d1, d2, lw, best);                                             \
   }                                                                                                          \
   ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
     double r[2];                                                                                             \
