@@ -10,5 +10,6 @@ target_link_libraries(ibvs_lib INTERFACE ibvs_options)
 set_target_properties(ibvs_lib PROPERTIES OUTPUT_NAME ibvs POSITION_INDEPENDENT_CODE ON)
 # The gpf's kernels are compiled for several instruction sets in one unit and
 # must give the same bits on each: no FMA contraction (docs/gpf-kernels.md).
+# -Wno-psabi: its 4-wide vector helpers are only inlined into the AVX2 path.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/estimation/gpf_kernels.cpp
-                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")

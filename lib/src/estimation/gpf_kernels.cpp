@@ -153,6 +153,84 @@ IBVS_INLINE V2 exp_body2(V2 x0) {
   return select2(mask2(out > x0), out, x0);
 }
 
+/// Four doubles (the AVX2 path's exp; only ever inlined into code compiled for
+/// AVX2, so the ABI change -Wpsabi warns about never applies: -Wno-psabi).
+typedef double V4 __attribute__((vector_size(32)));
+typedef unsigned long long U4 __attribute__((vector_size(32)));
+template <class V>
+struct Lanes;
+template <>
+struct Lanes<V2> {
+  using U = U2;
+  [[gnu::always_inline]] static V2 splat(double x) { return V2{x, x}; }
+};
+template <>
+struct Lanes<V4> {
+  using U = U4;
+  [[gnu::always_inline]] static V4 splat(double x) { return V4{x, x, x, x}; }
+};
+template <class V>
+IBVS_INLINE V vsplat(double x) { return Lanes<V>::splat(x); }
+template <class V>
+IBVS_INLINE V vload(const double* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V>
+IBVS_INLINE void vstore(double* p, V v) { std::memcpy(p, &v, sizeof v); }
+template <class V, class Mask>
+IBVS_INLINE typename Lanes<V>::U vmask(Mask m) { return bitcast<typename Lanes<V>::U>(m); }
+template <class V, class U>
+IBVS_INLINE V vselect(U m, V a, V b) { return bitcast<V>((m & bitcast<U>(a)) | (~m & bitcast<U>(b))); }
+template <class V>
+IBVS_INLINE V vfloor_small(V v) {
+  const V r = (v + vsplat<V>(0x1.8p52)) - vsplat<V>(0x1.8p52);
+  return vselect(vmask<V>(r > v), r - vsplat<V>(1.0), r);
+}
+template <class V>
+IBVS_INLINE V vpow2i(V b) {
+  using U = typename Lanes<V>::U;
+  const U e = bitcast<U>((b + vsplat<V>(1023.0)) + vsplat<V>(0x1p52)) - bitcast<U>(vsplat<V>(0x1p52));
+  return bitcast<V>(e << 52);
+}
+
+/// exp_body on the lanes of V (V2, V4): the same operations, in the same order, on each.
+template <class V>
+IBVS_INLINE V vexp(V x0) {
+  V x = vselect(vmask<V>(x0 < vsplat<V>(709.784)), x0, vsplat<V>(709.784));
+  x = vselect(vmask<V>(x > vsplat<V>(-709.784)), x, vsplat<V>(-709.784));
+  V fx = vsplat<V>(1.4426950408889634073599) * x;
+  fx = fx + vsplat<V>(0.5);
+  fx = vfloor_small(fx);
+  const V t = fx * vsplat<V>(0.693145751953125);
+  const V z = fx * vsplat<V>(1.42860682030941723212e-6);
+  x = x - t;
+  x = x - z;
+  const V x2 = x * x;
+  V px = vsplat<V>(1.26177193074810590878e-4) * x2;
+  px = px + vsplat<V>(3.02994407707441961300e-2);
+  px = px * x2;
+  px = px + vsplat<V>(9.99999999999999999910e-1);
+  px = px * x;
+  V qx = vsplat<V>(3.00198505138664455042e-6) * x2;
+  qx = qx + vsplat<V>(2.52448340349684104192e-3);
+  qx = qx * x2;
+  qx = qx + vsplat<V>(2.27265548208155028766e-1);
+  qx = qx * x2;
+  qx = qx + vsplat<V>(2.00000000000000000009e0);
+  x = px / (qx - px);
+  x = vsplat<V>(2.0) * x;
+  x = x + vsplat<V>(1.0);
+  const V b = vfloor_small(fx * vsplat<V>(0.25));
+  const V c = vpow2i(b);
+  V out = x * c;
+  out = out * c;
+  out = out * c;
+  out = out * vpow2i(((fx - b) - b) - b);
+  return vselect(vmask<V>(out > x0), out, x0);
+}
+
 /// The weight of sample j: w = exp(a (lw - mx)). A last odd element is Eigen's
 /// scalar tail, std::exp (the only libm call; identical on every path of one machine).
 IBVS_INLINE double weight(const double* lw, long j, double mx, double a) { return exp_body(a * (lw[j] - mx)); }
@@ -220,7 +298,7 @@ IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1,
   }
 }
 
-template <bool kAll, bool kExp2>
+template <bool kAll, int kExpW>
 IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* d1, const double* d2, long M,
                               double mx, double a, double* w, double* res) {
   constexpr int K = kAll ? kTerms : 2;
@@ -235,11 +313,16 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
     terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
     add<K>(res, t);
   } else {
-    // Weights first, then the sums. kExp2 (the generic build): two at a time by
-    // exp_body2, each lane exp_body's operations, since GCC leaves the plain loop
-    // scalar for SSE2; the wider paths vectorize the plain loop themselves, 4 or 8 wide.
-    if constexpr (kExp2) {
+    // Weights first, then the sums. kExpW lanes at a time by vexp, each lane
+    // exp_body's operations: 2 in the generic build, 4 on AVX2, where GCC leaves the
+    // plain loop scalar; 0, the plain loop, on AVX-512, which GCC vectorizes 8 wide.
+    if constexpr (kExpW == 2) {
       for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+    } else if constexpr (kExpW == 4) {
+      long j = 0;
+      for (; j + 4 <= n2; j += 4)
+        vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
+      for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
     } else {
       for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
     }
@@ -374,24 +457,24 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 // One set of wrappers per instruction set; the attribute makes the inlined bodies
 // compile for it.
-#define IBVS_KERNELS(SUFFIX, ATTR, EXP2)                                                                           \
+#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
-    return sample_inverse_depth_body<EXP2>(q, n, M, d0, d1, d2, lw, best);                                         \
+    return sample_inverse_depth_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                         \
   }                                                                                                          \
   ATTR double sample_cartesian_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1,     \
                                         double* d2, double* lw, long* best) {                                \
-    return sample_cartesian_body<EXP2>(q, n, M, d0, d1, d2, lw, best);                                             \
+    return sample_cartesian_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                             \
   }                                                                                                          \
   ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
     double r[2];                                                                                             \
-    weights_sums<false, EXP2>(lw, nullptr, nullptr, nullptr, M, mx, a, w, r);                                     \
+    weights_sums<false, EXPW>(lw, nullptr, nullptr, nullptr, M, mx, a, w, r);                                     \
     *W = r[kW], *W2 = r[kW2];                                                                                \
   }                                                                                                          \
   ATTR void weights_moments_##SUFFIX(const double* lw, const double* d0, const double* d1, const double* d2,  \
                                      long M, double mx, double a, double* w, Moments* out) {                 \
     double r[kTerms];                                                                                        \
-    weights_sums<true, EXP2>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
+    weights_sums<true, EXPW>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
     *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
   }                                                                                                          \
   const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
@@ -399,11 +482,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1
-IBVS_KERNELS(generic, , true)
-IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false)
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false)
+IBVS_KERNELS(generic, , true, 2)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 0)
 #else
-IBVS_KERNELS(generic, , true)
+IBVS_KERNELS(generic, , true, 2)
 #endif
 
 Isa choose() {
