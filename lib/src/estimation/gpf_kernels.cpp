@@ -1,0 +1,549 @@
+// The gpf's particle kernels (gpf_kernels.hpp), one body compiled three times:
+// plain x86-64 (SSE2), AVX2 and AVX-512F, via GCC/Clang's target attribute on
+// thin wrappers around always-inlined bodies. This unit is compiled with
+// -ffp-contract=off (lib/CMakeLists.txt) and without -ffast-math, so the
+// compiler may only vectorize what keeps every IEEE operation as written:
+// each path computes the same operations in the same order, only several
+// elements at a time. Sums use four interleaved partial sums (fixed lane count
+// on every path), exp uses only +, -, *, / and bit moves.
+#include "gpf_kernels.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string_view>
+
+namespace ibvs::gpf_kernels {
+namespace {
+
+#define IBVS_INLINE [[gnu::always_inline]] inline
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+IBVS_INLINE std::uint64_t bits(double x) {
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+IBVS_INLINE double from_bits(std::uint64_t u) {
+  double x;
+  std::memcpy(&x, &u, sizeof x);
+  return x;
+}
+
+/// floor(v) for |v| < 2^51: round to nearest by the 1.5 2^52 shift, then step down if above.
+IBVS_INLINE double floor_small(double v) {
+  const double r = (v + 0x1.8p52) - 0x1.8p52;
+  return r > v ? r - 1.0 : r;
+}
+
+/// 2^b for an integer-valued b in [-1022, 1023]: its biased exponent b + 1023 read
+/// off the mantissa of (b + 1023) + 2^52 and moved into the exponent field.
+IBVS_INLINE double pow2i(double b) {
+  const std::uint64_t e = bits((b + 1023.0) + 0x1p52) - bits(0x1p52);
+  return from_bits(e << 52);
+}
+
+/// exp(x) by the Cephes rational approximation (Moshier), operation for operation
+/// as Eigen 3.4's packet exp for doubles without FMA (pexp_double with SSE2): so the
+/// weights keep the bits of the former Eigen-expression code. x is clamped to
+/// +-709.784 (so exp(-inf) is the tiny positive exp(-709.784), as Eigen's), and
+/// 2^n is applied in four factors 2^b 2^b 2^b 2^(n - 3b), b = floor(n / 4).
+IBVS_INLINE double exp_body(double x0) {
+  double x = x0 < 709.784 ? x0 : 709.784;
+  x = x > -709.784 ? x : -709.784;
+  double fx = 1.4426950408889634073599 * x;
+  fx = fx + 0.5;
+  fx = floor_small(fx);
+  const double t = fx * 0.693145751953125;
+  const double z = fx * 1.42860682030941723212e-6;
+  x = x - t;
+  x = x - z;
+  const double x2 = x * x;
+  double px = 1.26177193074810590878e-4 * x2;
+  px = px + 3.02994407707441961300e-2;
+  px = px * x2;
+  px = px + 9.99999999999999999910e-1;
+  px = px * x;
+  double qx = 3.00198505138664455042e-6 * x2;
+  qx = qx + 2.52448340349684104192e-3;
+  qx = qx * x2;
+  qx = qx + 2.27265548208155028766e-1;
+  qx = qx * x2;
+  qx = qx + 2.00000000000000000009e0;
+  x = px / (qx - px);
+  x = 2.0 * x;
+  x = x + 1.0;
+  const double b = floor_small(fx * 0.25);
+  const double c = pow2i(b);
+  double out = x * c;
+  out = out * c;
+  out = out * c;
+  out = out * pow2i(((fx - b) - b) - b);
+  return out > x0 ? out : x0;
+}
+
+/// Two doubles as one value (GCC/Clang vector extension): elementwise IEEE
+/// operations, two lanes at a time on every target. U2 is the same 128 bits as
+/// two unsigned 64-bit integers (comparison masks, exponent bits).
+typedef double V2 __attribute__((vector_size(16)));
+typedef unsigned long long U2 __attribute__((vector_size(16)));
+
+IBVS_INLINE V2 load2(const double* p) {
+  V2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+IBVS_INLINE void store2(double* p, V2 v) { std::memcpy(p, &v, sizeof v); }
+template <class To, class From>
+IBVS_INLINE To bitcast(From f) {
+  static_assert(sizeof(To) == sizeof(From));
+  To t;
+  std::memcpy(&t, &f, sizeof t);
+  return t;
+}
+template <class Mask>
+IBVS_INLINE U2 mask2(Mask m) { return bitcast<U2>(m); }
+IBVS_INLINE V2 splat2(double x) { return V2{x, x}; }
+/// m ? a : b lane by lane, m a comparison mask (all ones or all zeros per lane).
+IBVS_INLINE V2 select2(U2 m, V2 a, V2 b) { return bitcast<V2>((m & bitcast<U2>(a)) | (~m & bitcast<U2>(b))); }
+
+IBVS_INLINE V2 floor_small2(V2 v) {
+  const V2 r = (v + splat2(0x1.8p52)) - splat2(0x1.8p52);
+  return select2(mask2(r > v), r - splat2(1.0), r);
+}
+IBVS_INLINE V2 pow2i2(V2 b) {
+  const U2 e = bitcast<U2>((b + splat2(1023.0)) + splat2(0x1p52)) - bitcast<U2>(splat2(0x1p52));
+  return bitcast<V2>(e << 52);
+}
+
+/// exp_body on two lanes: the same operations, in the same order, on each.
+IBVS_INLINE V2 exp_body2(V2 x0) {
+  V2 x = select2(mask2(x0 < splat2(709.784)), x0, splat2(709.784));
+  x = select2(mask2(x > splat2(-709.784)), x, splat2(-709.784));
+  V2 fx = splat2(1.4426950408889634073599) * x;
+  fx = fx + splat2(0.5);
+  fx = floor_small2(fx);
+  const V2 t = fx * splat2(0.693145751953125);
+  const V2 z = fx * splat2(1.42860682030941723212e-6);
+  x = x - t;
+  x = x - z;
+  const V2 x2 = x * x;
+  V2 px = splat2(1.26177193074810590878e-4) * x2;
+  px = px + splat2(3.02994407707441961300e-2);
+  px = px * x2;
+  px = px + splat2(9.99999999999999999910e-1);
+  px = px * x;
+  V2 qx = splat2(3.00198505138664455042e-6) * x2;
+  qx = qx + splat2(2.52448340349684104192e-3);
+  qx = qx * x2;
+  qx = qx + splat2(2.27265548208155028766e-1);
+  qx = qx * x2;
+  qx = qx + splat2(2.00000000000000000009e0);
+  x = px / (qx - px);
+  x = splat2(2.0) * x;
+  x = x + splat2(1.0);
+  const V2 b = floor_small2(fx * splat2(0.25));
+  const V2 c = pow2i2(b);
+  V2 out = x * c;
+  out = out * c;
+  out = out * c;
+  out = out * pow2i2(((fx - b) - b) - b);
+  return select2(mask2(out > x0), out, x0);
+}
+
+/// Four doubles (the AVX2 path's exp; only ever inlined into code compiled for
+/// AVX2, so the ABI change -Wpsabi warns about never applies: -Wno-psabi).
+typedef double V4 __attribute__((vector_size(32)));
+typedef unsigned long long U4 __attribute__((vector_size(32)));
+template <class V>
+struct Lanes;
+template <>
+struct Lanes<V2> {
+  using U = U2;
+  [[gnu::always_inline]] static V2 splat(double x) { return V2{x, x}; }
+};
+template <>
+struct Lanes<V4> {
+  using U = U4;
+  [[gnu::always_inline]] static V4 splat(double x) { return V4{x, x, x, x}; }
+};
+template <class V>
+IBVS_INLINE V vsplat(double x) { return Lanes<V>::splat(x); }
+template <class V>
+IBVS_INLINE V vload(const double* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V>
+IBVS_INLINE void vstore(double* p, V v) { std::memcpy(p, &v, sizeof v); }
+template <class V, class Mask>
+IBVS_INLINE typename Lanes<V>::U vmask(Mask m) { return bitcast<typename Lanes<V>::U>(m); }
+template <class V, class U>
+IBVS_INLINE V vselect(U m, V a, V b) { return bitcast<V>((m & bitcast<U>(a)) | (~m & bitcast<U>(b))); }
+template <class V>
+IBVS_INLINE V vfloor_small(V v) {
+  const V r = (v + vsplat<V>(0x1.8p52)) - vsplat<V>(0x1.8p52);
+  return vselect(vmask<V>(r > v), r - vsplat<V>(1.0), r);
+}
+template <class V>
+IBVS_INLINE V vpow2i(V b) {
+  using U = typename Lanes<V>::U;
+  const U e = bitcast<U>((b + vsplat<V>(1023.0)) + vsplat<V>(0x1p52)) - bitcast<U>(vsplat<V>(0x1p52));
+  return bitcast<V>(e << 52);
+}
+
+/// exp_body on the lanes of V (V2, V4): the same operations, in the same order, on each.
+template <class V>
+IBVS_INLINE V vexp(V x0) {
+  V x = vselect(vmask<V>(x0 < vsplat<V>(709.784)), x0, vsplat<V>(709.784));
+  x = vselect(vmask<V>(x > vsplat<V>(-709.784)), x, vsplat<V>(-709.784));
+  V fx = vsplat<V>(1.4426950408889634073599) * x;
+  fx = fx + vsplat<V>(0.5);
+  fx = vfloor_small(fx);
+  const V t = fx * vsplat<V>(0.693145751953125);
+  const V z = fx * vsplat<V>(1.42860682030941723212e-6);
+  x = x - t;
+  x = x - z;
+  const V x2 = x * x;
+  V px = vsplat<V>(1.26177193074810590878e-4) * x2;
+  px = px + vsplat<V>(3.02994407707441961300e-2);
+  px = px * x2;
+  px = px + vsplat<V>(9.99999999999999999910e-1);
+  px = px * x;
+  V qx = vsplat<V>(3.00198505138664455042e-6) * x2;
+  qx = qx + vsplat<V>(2.52448340349684104192e-3);
+  qx = qx * x2;
+  qx = qx + vsplat<V>(2.27265548208155028766e-1);
+  qx = qx * x2;
+  qx = qx + vsplat<V>(2.00000000000000000009e0);
+  x = px / (qx - px);
+  x = vsplat<V>(2.0) * x;
+  x = x + vsplat<V>(1.0);
+  const V b = vfloor_small(fx * vsplat<V>(0.25));
+  const V c = vpow2i(b);
+  V out = x * c;
+  out = out * c;
+  out = out * c;
+  out = out * vpow2i(((fx - b) - b) - b);
+  return vselect(vmask<V>(out > x0), out, x0);
+}
+
+/// The weight of sample j: w = exp(a (lw - mx)). A last odd element is Eigen's
+/// scalar tail, std::exp (the only libm call; identical on every path of one machine).
+IBVS_INLINE double weight(const double* lw, long j, double mx, double a) { return exp_body(a * (lw[j] - mx)); }
+IBVS_INLINE double weight_tail(const double* lw, long j, double mx, double a) { return std::exp(a * (lw[j] - mx)); }
+
+// The order of every sum of M terms t_j (Eigen 3.4's packet reduction with 2-wide
+// packets, two of them): four partial sums p_k = t_k + t_{k+4} + ..., over the first
+// 4 floor(M / 4) terms, combined as (p0 + p2 [+ t_{4q}]) + (p1 + p3 [+ t_{4q+1}]),
+// then + t_{M-1} when M is odd; M = 2, 3: t0 + t1 [+ t2]; M = 1: t0.
+
+constexpr int kW = 0, kW2 = 1, k0 = 2, k1 = 3, k2 = 4, k00 = 5, k11 = 6, k22 = 7, k01 = 8, k02 = 9, k12 = 10;
+constexpr int kTerms = 11;
+
+IBVS_INLINE void moment_terms(double w, double d0, double d1, double d2, double* t) {
+  t[kW] = w;
+  t[kW2] = w * w;
+  t[k0] = w * d0;
+  t[k1] = w * d1;
+  t[k2] = w * d2;
+  t[k00] = w * (d0 * d0);
+  t[k11] = w * (d1 * d1);
+  t[k22] = w * (d2 * d2);
+  t[k01] = (w * d0) * d1;
+  t[k02] = (w * d0) * d2;
+  t[k12] = (w * d1) * d2;
+}
+
+template <int K>
+IBVS_INLINE void add(double* r, const double* t) {
+  for (int i = 0; i < K; ++i) r[i] += t[i];
+}
+
+// Terms of element j: the weight (written to w[j]) and, for the moments, the rest.
+template <bool kAll>
+IBVS_INLINE void terms(const double* lw, const double* d0, const double* d1, const double* d2, long j, double mx,
+                       double a, bool tail, double* w, double* t) {
+  const double wj = tail ? weight_tail(lw, j, mx, a) : weight(lw, j, mx, a);
+  w[j] = wj;
+  if constexpr (kAll) {
+    moment_terms(wj, d0[j], d1[j], d2[j], t);
+  } else {
+    t[kW] = wj;
+    t[kW2] = wj * wj;
+  }
+}
+
+
+/// The terms of elements j and j + 1 (lane 0 and 1), as moment_terms computes them.
+template <bool kAll>
+IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1, const double* d2, long j, V2* t) {
+  const V2 wv = load2(w + j);
+  t[kW] = wv;
+  t[kW2] = wv * wv;
+  if constexpr (kAll) {
+    const V2 a = load2(d0 + j), b = load2(d1 + j), c = load2(d2 + j);
+    t[k0] = wv * a;
+    t[k1] = wv * b;
+    t[k2] = wv * c;
+    t[k00] = wv * (a * a);
+    t[k11] = wv * (b * b);
+    t[k22] = wv * (c * c);
+    t[k01] = (wv * a) * b;
+    t[k02] = (wv * a) * c;
+    t[k12] = (wv * b) * c;
+  }
+}
+
+template <bool kAll, int kExpW>
+IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* d1, const double* d2, long M,
+                              double mx, double a, double* w, double* res) {
+  constexpr int K = kAll ? kTerms : 2;
+  const long n4 = M / 4 * 4, n2 = M / 2 * 2;
+  double t[K], u[K];
+  if (n2 == 0) {
+    terms<kAll>(lw, d0, d1, d2, 0, mx, a, true, w, res);
+    return;
+  }
+  if (n2 == 2) {
+    terms<kAll>(lw, d0, d1, d2, 0, mx, a, false, w, res);
+    terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
+    add<K>(res, t);
+  } else {
+    // Weights first, then the sums. kExpW lanes at a time by vexp, each lane
+    // exp_body's operations: 2 in the generic build, 4 on AVX2, where GCC leaves the
+    // plain loop scalar; 0, the plain loop, on AVX-512, which GCC vectorizes 8 wide.
+    if constexpr (kExpW == 2) {
+      for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+    } else if constexpr (kExpW == 4) {
+      long j = 0;
+      for (; j + 4 <= n2; j += 4)
+        vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
+      for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+    } else {
+      for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
+    }
+    // Eigen's two packets as two 2-lane accumulators per sum: A holds (p0, p1),
+    // B (p2, p3). Lane-wise these are the same operations as four scalar partial
+    // sums, but the generic (SSE2) build runs them two at a time.
+    V2 A[K], B[K], T[K];
+    pair_terms<kAll>(w, d0, d1, d2, 0, A);
+    pair_terms<kAll>(w, d0, d1, d2, 2, B);
+    for (long j = 4; j < n4; j += 4) {
+      pair_terms<kAll>(w, d0, d1, d2, j, T);
+      for (int i = 0; i < K; ++i) A[i] += T[i];
+      pair_terms<kAll>(w, d0, d1, d2, j + 2, T);
+      for (int i = 0; i < K; ++i) B[i] += T[i];
+    }
+    for (int i = 0; i < K; ++i) A[i] += B[i];
+    if (n2 > n4) {
+      pair_terms<kAll>(w, d0, d1, d2, n4, T);
+      for (int i = 0; i < K; ++i) A[i] += T[i];
+    }
+    for (int i = 0; i < K; ++i) {
+      double l[2];
+      std::memcpy(l, &A[i], sizeof l);
+      res[i] = l[0] + l[1];
+    }
+  }
+  if (M > n2) {
+    terms<kAll>(lw, d0, d1, d2, M - 1, mx, a, true, w, u);
+    add<K>(res, u);
+  }
+}
+
+/// Max of lw with its first index, four lanes then combined (same answer as one scan).
+IBVS_INLINE double argmax(const double* lw, long M, long* best) {
+  if (M < 8) {
+    double mx = lw[0];
+    long b = 0;
+    for (long j = 1; j < M; ++j)
+      if (lw[j] > mx) mx = lw[j], b = j;
+    *best = b;
+    return mx;
+  }
+  double mx[4];
+  long bi[4];
+  for (int k = 0; k < 4; ++k) mx[k] = lw[k], bi[k] = k;
+  const long n4 = M / 4 * 4;
+  for (long j = 4; j < n4; j += 4)
+    for (int k = 0; k < 4; ++k) {
+      const bool gt = lw[j + k] > mx[k];
+      mx[k] = gt ? lw[j + k] : mx[k];
+      bi[k] = gt ? j + k : bi[k];
+    }
+  for (long j = n4; j < M; ++j) {
+    const int k = int(j - n4);
+    if (lw[j] > mx[k]) mx[k] = lw[j], bi[k] = j;
+  }
+  double m = mx[0];
+  long b = bi[0];
+  for (int k = 1; k < 4; ++k)
+    if (mx[k] > m || (mx[k] == m && bi[k] < b)) m = mx[k], b = bi[k];
+  *best = b;
+  return m;
+}
+
+/// The loop of both: the inputs copied to locals and the buffers declared
+/// disjoint (__restrict), so the compiler may vectorize it (it did not when
+/// every store to a buffer might have changed q).
+template <bool kCart, bool kV2>
+IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const double* __restrict n1,
+                             const double* __restrict n2, long M, double* __restrict d0, double* __restrict d1,
+                             double* __restrict d2, double* __restrict lw) {
+  const double l00 = q.l00, l10 = q.l10, l11 = q.l11, l20 = q.l20, l21 = q.l21, l22 = q.l22;
+  const double m0 = q.m0, m1 = q.m1, m2 = q.m2, sx = q.sx, sy = q.sy, kx = q.kx, ky = q.ky;
+  const double ex = m0 - sx, ey = m1 - sy, lim = kCart ? q.min_depth - m2 : -m2;
+  long j0 = 0;
+  if constexpr (kV2) {
+    // The generic build: two lanes at a time, each lane the scalar loop's operations
+    // (GCC's cost model keeps that loop scalar for SSE2).
+    for (; j0 + 2 <= M; j0 += 2) {
+      const V2 u0 = load2(n0 + j0), u1 = load2(n1 + j0), u2 = load2(n2 + j0);
+      const V2 a = splat2(l00) * u0;
+      const V2 b = splat2(l10) * u0 + splat2(l11) * u1;
+      const V2 c = (splat2(l20) * u0 + splat2(l21) * u1) + splat2(l22) * u2;
+      store2(d0 + j0, a), store2(d1 + j0, b), store2(d2 + j0, c);
+      V2 rx, ry;
+      if constexpr (kCart) {
+        const V2 iz = splat2(1.0) / (splat2(m2) + c);
+        rx = ((splat2(m0) + a) * iz - splat2(sx)) * splat2(kx), ry = ((splat2(m1) + b) * iz - splat2(sy)) * splat2(ky);
+      } else {
+        rx = (a + splat2(ex)) * splat2(kx), ry = (b + splat2(ey)) * splat2(ky);
+      }
+      const V2 v = splat2(-0.5) * (rx * rx) - splat2(0.5) * (ry * ry);
+      store2(lw + j0, select2(mask2(c > splat2(lim)), v, splat2(kNegInf)));
+    }
+  }
+  for (long j = j0; j < M; ++j) {
+    const double a = l00 * n0[j];
+    const double b = l10 * n0[j] + l11 * n1[j];
+    const double c = (l20 * n0[j] + l21 * n1[j]) + l22 * n2[j];
+    d0[j] = a, d1[j] = b, d2[j] = c;
+    double rx, ry;
+    if constexpr (kCart) {
+      const double iz = 1.0 / (m2 + c);
+      rx = ((m0 + a) * iz - sx) * kx, ry = ((m1 + b) * iz - sy) * ky;
+    } else {
+      rx = (a + ex) * kx, ry = (b + ey) * ky;
+    }
+    const double v = -0.5 * (rx * rx) - 0.5 * (ry * ry);
+    // c > lim ? v : -inf as a bit select: with a ternary GCC computes v only on
+    // one branch (v might trap) and leaves the loop scalar.
+    const std::uint64_t keep = std::uint64_t(0) - std::uint64_t(c > lim);
+    lw[j] = from_bits((bits(v) & keep) | (bits(kNegInf) & ~keep));
+  }
+}
+
+/// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
+/// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
+template <bool kV2>
+IBVS_INLINE double sample_inverse_depth_body(const Sample& q, const double* n, long M, double* d0, double* d1,
+                                             double* d2, double* lw, long* best) {
+  sample_loop<false, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
+  return argmax(lw, M, best);
+}
+
+/// The same for the cartesian state (X, Y, Z): the feature is (X / Z, Y / Z).
+template <bool kV2>
+IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long M, double* d0, double* d1,
+                                         double* d2, double* lw, long* best) {
+  sample_loop<true, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
+  return argmax(lw, M, best);
+}
+
+// One set of wrappers per instruction set; the attribute makes the inlined bodies
+// compile for it.
+#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW)                                                                           \
+  ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
+                                            double* d2, double* lw, long* best) {                            \
+    return sample_inverse_depth_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                         \
+  }                                                                                                          \
+  ATTR double sample_cartesian_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1,     \
+                                        double* d2, double* lw, long* best) {                                \
+    return sample_cartesian_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                             \
+  }                                                                                                          \
+  ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
+    double r[2];                                                                                             \
+    weights_sums<false, EXPW>(lw, nullptr, nullptr, nullptr, M, mx, a, w, r);                                     \
+    *W = r[kW], *W2 = r[kW2];                                                                                \
+  }                                                                                                          \
+  ATTR void weights_moments_##SUFFIX(const double* lw, const double* d0, const double* d1, const double* d2,  \
+                                     long M, double mx, double a, double* w, Moments* out) {                 \
+    double r[kTerms];                                                                                        \
+    weights_sums<true, EXPW>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
+    *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
+  }                                                                                                          \
+  const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
+                             weights_moments_##SUFFIX};
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define IBVS_X86 1
+IBVS_KERNELS(generic, , true, 2)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 0)
+#else
+IBVS_KERNELS(generic, , true, 2)
+#endif
+
+Isa choose() {
+  Isa best = Isa::generic;
+  for (int i = kIsas - 1; i > 0; --i)
+    if (supported(Isa(i))) {
+      best = Isa(i);
+      break;
+    }
+  // A cap for measurements and for checking a path by hand.
+  if (const char* cap = std::getenv("IBVS_GPF_ISA")) {
+    for (int i = 0; i < kIsas; ++i)
+      if (std::string_view(cap) == name(Isa(i)) && int(best) > i) best = Isa(i);
+  }
+  return best;
+}
+
+}  // namespace
+
+bool supported(Isa isa) {
+  switch (isa) {
+    case Isa::generic: return true;
+#ifdef IBVS_X86
+    case Isa::avx2: return __builtin_cpu_supports("avx2");
+    case Isa::avx512: return __builtin_cpu_supports("avx512f");
+#endif
+    default: return false;
+  }
+}
+
+const Table& table(Isa isa) {
+#ifdef IBVS_X86
+  if (isa == Isa::avx512) return table_avx512;
+  if (isa == Isa::avx2) return table_avx2;
+#endif
+  (void)isa;
+  return table_generic;
+}
+
+Isa best() {
+  static const Isa b = choose();
+  return b;
+}
+
+const Table& dispatch() {
+  static const Table& t = table(best());
+  return t;
+}
+
+const char* name(Isa isa) {
+  switch (isa) {
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512";
+    default: return "generic";
+  }
+}
+
+double exp_fixed(double x) { return exp_body(x); }
+
+}  // namespace ibvs::gpf_kernels
