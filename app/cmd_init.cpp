@@ -21,6 +21,7 @@ struct Preset {
   std::string_view name;
   std::string_view summary;
   std::string_view text;
+  std::string_view next;  // the subcommand that runs it, with its flags: the hint after writing
 };
 
 // The seed paper gives f = 1000 px, four points and a positioning task; the
@@ -151,10 +152,11 @@ constexpr std::string_view kSweep = R"(// ibvs preset "sweep": a grid of Monte C
 )";
 
 constexpr std::array<Preset, 4> kPresets = {{
-    {"visp-tutorial", "ViSP's tutorial-ibvs-4pts with the true depth (the default)", kVisp},
-    {"paper", "the seed paper's scenario: f = 1000 px, the Gaussian particle filter (gpf)", kPaper},
-    {"monte-carlo", "ViSP's task with random starts, object and image noise: for ibvs mc", kMonteCarlo},
-    {"sweep", "estimator x image noise, a Monte Carlo study per cell: for ibvs sweep", kSweep},
+    {"visp-tutorial", "ViSP's tutorial-ibvs-4pts with the true depth (the default)", kVisp, "run {} --watch"},
+    {"paper", "the seed paper's scenario: f = 1000 px, the Gaussian particle filter (gpf)", kPaper, "run {} --watch"},
+    {"monte-carlo", "ViSP's task with random starts, object and image noise: for ibvs mc", kMonteCarlo,
+     "mc {} --threads 2"},
+    {"sweep", "estimator x image noise, a Monte Carlo study per cell: for ibvs sweep", kSweep, "sweep {}"},
 }};
 
 struct InitOptions {
@@ -194,8 +196,8 @@ int run_init(const InitOptions& o) {
   io::AtomicFile out(o.file, o.force);
   out.write(preset->text);
   out.commit();
-  fmt::print("wrote {} (preset {})\nnext:  ibvs validate {}  &&  ibvs run {} --watch\n", o.file, preset->name, o.file,
-             o.file);
+  fmt::print("wrote {} (preset {})\nnext:  ibvs validate {}  &&  ibvs {}\n", o.file, preset->name, o.file,
+             fmt::format(fmt::runtime(preset->next), o.file));
   return kOk;
 }
 

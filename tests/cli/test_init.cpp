@@ -77,6 +77,9 @@ TEST_CASE("every preset written by init validates and runs", "[init]") {
       // The study presets also run as the study they describe, when that command exists.
       const bool mc = text.find("\"monte_carlo\"") != std::string::npos;
       const std::string study = text.find("\"sweep\":") != std::string::npos ? "sweep" : mc ? "mc" : "";
+      // The hint after writing names that command (run for a single-trial preset).
+      CHECK_THAT(w.out, Catch::Contains("next:  ibvs validate " + file.string() + "  &&  ibvs " +
+                                        (study.empty() ? "run" : study) + " " + file.string()));
       if (!study.empty()) {
         if (!has_subcommand(study)) {
           WARN("ibvs " << study << " is not in this binary yet: preset " << name << " only validated and run once");

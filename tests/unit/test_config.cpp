@@ -99,6 +99,20 @@ TEST_CASE("unknown keys suggest the nearest known one", "[config]") {
   CHECK(reports(j, "/zzzzzzzz", "unknown key"));
 }
 
+TEST_CASE("$schema and $comment are accepted in every object and other $ keys are not", "[config]") {
+  json j = good();
+  j["$schema"] = "../share/schema/config.schema.json";
+  j["$comment"] = "what an editor or jq may want to keep";
+  for (const char* block : {"camera", "control", "initial_pose", "desired_pose"}) j[block]["$comment"] = block;
+  j["estimator"] = {{"type", "ekf"}, {"$comment", "a filter"}};
+  j["control"]["large_projection"] = {{"$comment", "the switch"}};
+  CHECK(problems(j).empty());
+  const ibvs::Config c = ibvs::config::parse(j, "c.json");
+  CHECK(c.estimator_type == "ekf");  // the annotations change nothing else
+  j["control"]["$note"] = 1;
+  CHECK(reports(j, "/control/$note", "unknown key"));
+}
+
 TEST_CASE("wrong types say what was expected and found", "[config]") {
   json j = good();
   j["camera"]["fx"] = "abc";

@@ -217,7 +217,7 @@ void ObjectReader::check_unknown() {
   for (const auto& k : table_) known.push_back(k.name);
   known.insert(known.end(), extra_allowed_.begin(), extra_allowed_.end());
   for (const auto& [key, _] : obj_->items()) {
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    if (std::find(known.begin(), known.end(), key) != known.end() || is_annotation(key)) continue;
     const std::string near = nearest(key, known);
     diag_.error(path_of(key), near.empty() ? "unknown key"
                                            : fmt::format("unknown key (did you mean \"{}\"?)", near));

@@ -13,6 +13,10 @@
 
 namespace ibvs::config {
 
+/// "$schema" (what editors use to find the JSON Schema) and "$comment" are
+/// accepted, and ignored, in every object of a config.
+inline bool is_annotation(std::string_view key) { return key == "$schema" || key == "$comment"; }
+
 using json = nlohmann::json;
 
 /// Levenshtein distance, for "did you mean" suggestions.
