@@ -12,6 +12,7 @@
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/experiment/engines/study.hpp"
+#include "ibvs/experiment/planning/draw.hpp"
 #include "ibvs/sim/footprint.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
@@ -67,7 +68,12 @@ int run_mc(const McOptions& o, Brief* brief) {
   const Config cfg = config::parse(j, file);
   check_footprint(cfg, {.threads = o.threads, .traces = o.traces}, file, o.allow_large);
   Cluster cluster(o, cfg, {&cfg}, false, std::move(manifest));  // the folder, --shard, --resume, mpirun
-  if (auto code = cluster.serve()) return *code;
+  if (auto code = cluster.serve()) return *code;  // MPI ranks > 0 stop here: rank 0 speaks for the run
+  if (std::string why; cfg.monte_carlo.trials > 1 && !experiment::trials_can_differ(cfg, &why))
+    fmt::print(stderr,
+               "ibvs mc: warning: the {} trials of {} cannot differ ({}): every row will repeat trial 0; "
+               "for a study give a start spread, e.g. --set monte_carlo.initial_translation_sigma=0.01\n",
+               cfg.monte_carlo.trials, file, why);
   install_signal_handlers();
   if (auto code = cluster.run_shard()) return *code;
 

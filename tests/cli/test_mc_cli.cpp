@@ -203,6 +203,31 @@ TEST_CASE("mc: existing results are kept without --force, and bad input exits 2"
   CHECK_FALSE(std::filesystem::exists(d / "b/trials.csv"));
 }
 
+TEST_CASE("mc: warns when its trials cannot differ and only then", "[mc]") {
+  TempDir d;
+  const std::string cfg = d.write("c.json", kSmallMcConfig);
+  const std::string still = " --set monte_carlo.initial_translation_sigma=0 --set monte_carlo.initial_rotation_sigma_deg=0"
+                            " --set monte_carlo.point_sigma=0 --set noise.pixel_sigma=0";
+  // Each source of difference alone silences it: the start spread, the noise, a random estimator.
+  for (const std::string& keep : {std::string(" --set monte_carlo.point_sigma=0.003"), std::string(" --set noise.pixel_sigma=0.5"),
+                                  std::string("")}) {
+    INFO(keep);
+    const auto r = run_ibvs("mc " + q(cfg) + " -q --trials 2 --force --out " + q(d / "a") + still + keep);
+    CHECK(r.status == 0);
+    CHECK_THAT(r.out, !Catch::Contains("cannot differ"));  // the estimator draws random depths
+  }
+  const auto same = run_ibvs("mc " + q(cfg) + " -q --trials 3 --out " + q(d / "b") + still +
+                             " --set 'estimator={\"type\": \"noisy\", \"relative_error\": 0.3}'");
+  CHECK(same.status == 0);  // a warning, not an error: the run is still made
+  CHECK_THAT(same.out, Catch::Contains("warning: the 3 trials of") && Catch::Contains("cannot differ") &&
+                           Catch::Contains("estimator \"noisy\" draws no random numbers"));
+  // And it is right: the rows are equal but for the trial index.
+  const Table t = parse_csv(read_file(d / "b/trials.csv"));
+  REQUIRE(t.size() == 4);
+  for (std::size_t r = 2; r < 4; ++r)
+    CHECK(std::vector<std::string>(t[r].begin() + 1, t[r].end()) == std::vector<std::string>(t[1].begin() + 1, t[1].end()));
+}
+
 TEST_CASE("mc: --traces writes one trace per trial, and an impossible start is an error row", "[mc]") {
   TempDir d;
   const std::string cfg = d.write("c.json", kSmallMcConfig);

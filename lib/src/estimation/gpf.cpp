@@ -61,6 +61,8 @@ class Gpf final : public DepthEstimator {
     log_uniform_ = std::log(eps) - std::log(double(cam_.width) * double(cam_.height));
   }
 
+  bool draws_random() const override { return true; }  // the particles
+
   void reset() override {
     started_ = false;
     ess_.setConstant(kNaN);

@@ -13,6 +13,7 @@ namespace {
 class NoisyDepth final : public DepthEstimator {
  public:
   NoisyDepth(double rel, bool random) : rel_(rel), random_(random) {}
+  bool draws_random() const override { return random_; }
   void estimate(const Frame& f, Rng& rng, VecX& zhat, VecX& zstd) override {
     for (Eigen::Index i = 0; i < zhat.size(); ++i) {
       const double factor = 1.0 + (random_ ? rel_ * rng.normal() : rel_);

@@ -54,6 +54,10 @@ class DepthEstimator {
     return true;
   }
 
+  /// Whether estimate() draws from the trial's random stream (then two trials
+  /// differ even from the same start without noise): `ibvs mc` warns when nothing does.
+  virtual bool draws_random() const { return false; }
+
   /// Extra per-point trace columns (name "ess" gives ess_0, ess_1, ...).
   virtual std::span<const std::string_view> extra_columns() const { return {}; }
   /// Values of the extra columns after the last estimate: out(j, i) for column j, point i.

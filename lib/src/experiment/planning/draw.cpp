@@ -51,6 +51,23 @@ SE3 perturb(const SE3& M, double sigma_t, double sigma_r, Rng& rng) {
 
 }  // namespace
 
+bool trials_can_differ(const Config& c, std::string* why) {
+  const MonteCarloParams& m = c.monte_carlo;
+  const NoiseParams& n = c.noise;
+  const bool perturbed = m.initial_translation_sigma > 0 || m.initial_rotation_sigma > 0 ||
+                         m.desired_translation_sigma > 0 || m.desired_rotation_sigma > 0 || m.point_sigma > 0 ||
+                         (c.point_generator.kind == PointGenerator::Kind::cloud && c.point_generator.resample);
+  const bool noisy = n.pixel_sigma > 0 || n.velocity_sigma_v > 0 || n.velocity_sigma_w > 0 || n.outlier_probability > 0;
+  const Workspace ws(c);  // the estimator as the trials build it
+  const bool random_estimator = ws.estimator->draws_random();
+  if (why)
+    *why = fmt::format("no start perturbation in /monte_carlo (initial_/desired_ translation and rotation sigmas, "
+                       "point_sigma, a resampled cloud), no noise in /noise (pixel_sigma, velocity_sigma, "
+                       "outlier_probability) and estimator \"{}\" draws no random numbers",
+                       c.estimator_type);
+  return perturbed || noisy || random_estimator;
+}
+
 DrawnSetup draw_trial_setup(const Config& c, std::uint64_t k) {
   DrawnSetup out{TrialSetup::nominal(c, k)};
   const MonteCarloParams& m = c.monte_carlo;

@@ -32,6 +32,12 @@ struct DrawnSetup {
 /// at pose cMo; otherwise false with the reason.
 bool possible_start(const Config& c, const Points3& P, const SE3& cMo, double margin_px, std::string* why);
 
+/// Whether two trials of c can differ at all: some start perturbation of
+/// /monte_carlo, a cloud drawn per trial, image or actuation noise, outliers,
+/// or an estimator that draws random numbers. Otherwise every trial of
+/// `ibvs mc` repeats trial 0, and it says so. `why` lists what was looked at.
+bool trials_can_differ(const Config& c, std::string* why = nullptr);
+
 /// Trial k's setup. Draw order per attempt (always all of it, so that cells
 /// of a sweep with different sigmas share the same underlying normals):
 /// initial pose (dt: 3 normals, dtheta: 3 normals), desired pose (3 + 3),
