@@ -15,25 +15,16 @@
 #include "ibvs/control/pinv.hpp"
 #include "ibvs/features/interaction.hpp"
 #include "ibvs/random/rng.hpp"
+#include "support/random_matrix.hpp"
 
 using namespace ibvs;
+using ibvs::test::norm2;
+using ibvs::test::random_gaussian;
+using ibvs::test::random_orthonormal;
 
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-MatX random_gaussian(Rng& rng, Eigen::Index r, Eigen::Index c) {
-  MatX M(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = rng.normal();
-  return M;
-}
-
-/// r x c with orthonormal columns (Q of a Gaussian matrix).
-MatX random_orthonormal(Rng& rng, Eigen::Index r, Eigen::Index c) {
-  Eigen::HouseholderQR<MatX> qr(random_gaussian(rng, r, c));
-  return qr.householderQ() * MatX::Identity(r, c);
-}
 
 /// A = U diag(s) V^T with known factors, and its exact truncated pseudo-inverse.
 struct Known {
@@ -66,8 +57,6 @@ Known make(Rng& rng, Eigen::Index rows, const Vec6& s) {
   k.cond = smax / smin_kept;
   return k;
 }
-
-double norm2(const MatX& M) { return Eigen::JacobiSVD<MatX>(M).singularValues()[0]; }
 
 /// The matrix PinvSolver applies, column by column (solve for each unit vector).
 Mat6X solver_matrix(PinvSolver& solver, const MatX6& A, bool* used_svd = nullptr, int* rank = nullptr) {

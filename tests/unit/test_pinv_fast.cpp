@@ -16,28 +16,18 @@
 #include "ibvs/control/pinv.hpp"
 #include "ibvs/features/interaction.hpp"
 #include "ibvs/random/rng.hpp"
+#include "support/random_matrix.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/cli.hpp"
 
 using namespace ibvs;
+using ibvs::test::norm2;
+using ibvs::test::random_gaussian;
+using ibvs::test::random_orthonormal;
 
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-MatX gaussian(Rng& rng, Eigen::Index r, Eigen::Index c) {
-  MatX M(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = rng.normal();
-  return M;
-}
-
-MatX orthonormal(Rng& rng, Eigen::Index r, Eigen::Index c) {
-  Eigen::HouseholderQR<MatX> qr(gaussian(rng, r, c));
-  return qr.householderQ() * MatX::Identity(r, c);
-}
-
-double norm2(const MatX& M) { return Eigen::JacobiSVD<MatX>(M).singularValues()[0]; }
 
 /// Singular values log-spaced from smax down to smax * spread.
 Vec6 spread_values(double smax, double spread) {
@@ -75,7 +65,7 @@ TEST_CASE("inverse_spd6 matches the inverse known by construction, down to cond 
     for (int rep = 0; rep < 20; ++rep) {
       const double lmax = std::exp(rng.uniform(-6, 6));
       const Vec6 l = spread_values(lmax, spread);
-      const Mat6 V = orthonormal(rng, 6, 6);
+      const Mat6 V = random_orthonormal(rng, 6, 6);
       const Mat6 A = V * l.asDiagonal() * V.transpose();
       const Mat6 Aknown = V * l.cwiseInverse().asDiagonal() * V.transpose();
       const Eigen::JacobiSVD<MatX> svdP(A.topLeftCorner<3, 3>());
@@ -98,7 +88,7 @@ TEST_CASE("inverse_spd6 refuses matrices that are not positive definite", "[pinv
     for (int rep = 0; rep < 10; ++rep) {
       Vec6 l = spread_values(1.0, 1e-3);
       l[neg] = -l[neg];  // one negative eigenvalue: indefinite
-      const Mat6 V = orthonormal(rng, 6, 6);
+      const Mat6 V = random_orthonormal(rng, 6, 6);
       const Mat6 A = V * l.asDiagonal() * V.transpose();
       Mat6 Ai;
       INFO("negative eigenvalue " << neg);
@@ -117,7 +107,7 @@ TEST_CASE("inverse_spd6 refuses matrices that are not positive definite", "[pinv
   }
   // The translational block positive but the Schur complement not: P = I, S = Q^T Q.
   Mat6 A = Mat6::Identity();
-  const Mat3 Q = gaussian(rng, 3, 3);
+  const Mat3 Q = random_gaussian(rng, 3, 3);
   A.topRightCorner<3, 3>() = Q;
   A.bottomLeftCorner<3, 3>() = Q.transpose();
   A.bottomRightCorner<3, 3>() = Q.transpose() * Q;  // T = 0
@@ -132,8 +122,8 @@ TEST_CASE("PinvSolver fast path: the known pseudo-inverse, the general path, the
       for (int rep = 0; rep < 10; ++rep) {
         const double smax = std::exp(rng.uniform(-3, 3));
         const Vec6 s = spread_values(smax, spread);
-        const MatX U = orthonormal(rng, rows, 6);
-        const MatX V = orthonormal(rng, 6, 6);
+        const MatX U = random_orthonormal(rng, rows, 6);
+        const MatX V = random_orthonormal(rng, 6, 6);
         const MatX6 L = U * s.asDiagonal() * V.transpose();
         // Truncated like ViSP: values at or below 1e-6 s_max dropped.
         Vec6 inv = Vec6::Zero();

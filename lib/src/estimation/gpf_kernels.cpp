@@ -244,7 +244,9 @@ IBVS_INLINE double weight_tail(const double* lw, long j, double mx, double a) { 
 constexpr int kW = 0, kW2 = 1, k0 = 2, k1 = 3, k2 = 4, k00 = 5, k11 = 6, k22 = 7, k01 = 8, k02 = 9, k12 = 10;
 constexpr int kTerms = 11;
 
-IBVS_INLINE void moment_terms(double w, double d0, double d1, double d2, double* t) {
+// One element (T = double) or two lanes (T = V2): the same expressions, so the same bits.
+template <class T>
+IBVS_INLINE void moment_terms(T w, T d0, T d1, T d2, T* t) {
   t[kW] = w;
   t[kW2] = w * w;
   t[k0] = w * d0;
@@ -282,19 +284,11 @@ IBVS_INLINE void terms(const double* lw, const double* d0, const double* d1, con
 template <bool kAll>
 IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1, const double* d2, long j, V2* t) {
   const V2 wv = load2(w + j);
-  t[kW] = wv;
-  t[kW2] = wv * wv;
   if constexpr (kAll) {
-    const V2 a = load2(d0 + j), b = load2(d1 + j), c = load2(d2 + j);
-    t[k0] = wv * a;
-    t[k1] = wv * b;
-    t[k2] = wv * c;
-    t[k00] = wv * (a * a);
-    t[k11] = wv * (b * b);
-    t[k22] = wv * (c * c);
-    t[k01] = (wv * a) * b;
-    t[k02] = (wv * a) * c;
-    t[k12] = (wv * b) * c;
+    moment_terms(wv, load2(d0 + j), load2(d1 + j), load2(d2 + j), t);
+  } else {
+    t[kW] = wv;
+    t[kW2] = wv * wv;
   }
 }
 
