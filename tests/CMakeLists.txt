@@ -30,6 +30,15 @@ add_test(NAME schema.keys_match_validation
          COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_keys.py
                  ${PROJECT_SOURCE_DIR}/share/schema/config.schema.json $<TARGET_FILE:ibvs>)
 
+# ... and both are generated from those tables: the committed files must be what
+# `ibvs keys --schema` and `ibvs keys --markdown` print now.
+add_test(NAME schema.generated_is_fresh
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_fresh.py
+                 ${PROJECT_SOURCE_DIR}/share/schema/config.schema.json -- $<TARGET_FILE:ibvs> keys --schema)
+add_test(NAME docs.config_reference_is_fresh
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_fresh.py
+                 ${PROJECT_SOURCE_DIR}/docs/config-reference.md -- $<TARGET_FILE:ibvs> keys --markdown)
+
 # share/scripts/include_graph.py (the modules' include graph, docs/architecture.md)
 # finds a cycle when there is one.
 add_test(NAME layers.include_graph_finds_cycles

@@ -1,5 +1,7 @@
 #!/usr/bin/python3
-"""The JSON Schema and the program's key tables say the same thing: every key
+"""The JSON Schema and the program's key tables say the same thing (the schema
+is generated from the tables by `ibvs keys --schema`; this checks the generator
+by another route, through the tables' text listing): every key
 that `ibvs keys --tsv` and `ibvs estimators NAME --tsv` list is in the schema
 with the same type, choices and range, and the schema has no key the program
 would reject. Both directions, so a key added to either side alone fails.
@@ -93,6 +95,8 @@ def matches(node, typ, rng):
         else:
             hi, hi_open = v, m[1] == "<"
     node = resolve(node)
+    if node.get("type") == "array" and isinstance(node.get("items"), dict):
+        node = resolve(node["items"])  # a pair: the range is each element's
     s_lo = node.get("exclusiveMinimum", node.get("minimum", -math.inf))
     s_hi = node.get("exclusiveMaximum", node.get("maximum", math.inf))
     if not (close(lo, s_lo) and close(hi, s_hi) and lo_open == ("exclusiveMinimum" in node)

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "ibvs/config/fields.hpp"
 #include "ibvs/config/reader.hpp"
 #include "ibvs/config/points.hpp"
 
@@ -21,41 +22,59 @@ constexpr std::size_t kMaxCells = 100000;
 }  // namespace
 
 // Function-local tables: safe to use from other static initializers (core_blocks).
-config::KeyTable monte_carlo_keys() {
-  static const std::vector<KeySpec> k = {
-      {"trials", Kind::integer, "100", "Number of trials; trial k draws only from the streams of (seed, k).", 1, 1e9},
-      {"initial_translation_sigma", Kind::number, "0", "Std. dev. of a Gaussian offset added to each axis of the initial cMo translation, m.", 0, kInf},
-      {"initial_rotation_sigma_deg", Kind::number, "0", "Std. dev. of each theta-u component of a random turn of the initial cMo, R <- exp(dtheta) R (about the camera axes through the object origin), deg.", 0, kInf},
-      {"desired_translation_sigma", Kind::number, "0", "As initial_translation_sigma, for the desired pose (the goal image moves with it), m.", 0, kInf},
-      {"desired_rotation_sigma_deg", Kind::number, "0", "As initial_rotation_sigma_deg, for the desired pose, deg.", 0, kInf},
-      {"point_sigma", Kind::number, "0", "Std. dev. of Gaussian noise on each coordinate of each object point, drawn per trial, m; the desired image is that of the perturbed object.", 0, kInf},
-      {"image_margin_px", Kind::number, "0", "A start is possible only when every point projects at least this far inside the image at both poses, px.", 0, kInf},
-      {"max_redraws", Kind::integer, "1000", "Impossible starts redrawn (from the same stream) before the trial is given up with status error.", 0, 1e6},
+namespace {
+using config::above;
+using config::at_least;
+using config::within;
+
+const config::Fields<MonteCarloParams>& monte_carlo_fields() {
+  using F = config::Fields<MonteCarloParams>;
+  using M = MonteCarloParams;
+  static const F f{
+      F::integer("trials", &M::trials, "100", "Number of trials; trial k draws only from the streams of (seed, k).", within(1, 1e9)),
+      F::number("initial_translation_sigma", &M::initial_translation_sigma, "0", "Std. dev. of a Gaussian offset added to each axis of the initial cMo translation, m.", at_least(0)),
+      F::number("initial_rotation_sigma_deg", &M::initial_rotation_sigma, "0", "Std. dev. of each theta-u component of a random turn of the initial cMo, R <- exp(dtheta) R (about the camera axes through the object origin), deg.", at_least(0), kDeg),
+      F::number("desired_translation_sigma", &M::desired_translation_sigma, "0", "As initial_translation_sigma, for the desired pose (the goal image moves with it), m.", at_least(0)),
+      F::number("desired_rotation_sigma_deg", &M::desired_rotation_sigma, "0", "As initial_rotation_sigma_deg, for the desired pose, deg.", at_least(0), kDeg),
+      F::number("point_sigma", &M::point_sigma, "0", "Std. dev. of Gaussian noise on each coordinate of each object point, drawn per trial, m; the desired image is that of the perturbed object.", at_least(0)),
+      F::number("image_margin_px", &M::image_margin_px, "0", "A start is possible only when every point projects at least this far inside the image at both poses, px.", at_least(0)),
+      F::integer("max_redraws", &M::max_redraws, "1000", "Impossible starts redrawn (from the same stream) before the trial is given up with status error.", within(0, 1e6)),
   };
-  return k;
+  return f;
 }
 
-config::KeyTable grid_keys() {
-  static const std::vector<KeySpec> k = {
-      {"generator", Kind::string, "", "\"grid\": rows x cols points in the object plane Z = center.z.", -kInf, kInf, false, false, {"grid", "cloud"}},
-      {"rows", Kind::integer, "", "Rows of the grid (along y).", 1, 1000},
-      {"cols", Kind::integer, "", "Columns of the grid (along x).", 1, 1000},
-      {"spacing", Kind::number, "", "Distance between neighbouring points, m.", 0, kInf, true},
-      {"center", Kind::vec3, "[0, 0, 0]", "Centre of the grid in the object frame, m."},
+const config::Fields<PointGenerator>& grid_fields() {
+  using F = config::Fields<PointGenerator>;
+  using G = PointGenerator;
+  static const F f{
+      F::choice("generator", &G::kind, "", "\"grid\": rows x cols points in the object plane Z = center.z.",
+                {{"grid", G::Kind::grid}, {"cloud", G::Kind::cloud}}),
+      F::integer("rows", &G::rows, "", "Rows of the grid (along y).", within(1, 1000)),
+      F::integer("cols", &G::cols, "", "Columns of the grid (along x).", within(1, 1000)),
+      F::number("spacing", &G::spacing, "", "Distance between neighbouring points, m.", above(0)),
+      F::vec3("center", &G::center, "[0, 0, 0]", "Centre of the grid in the object frame, m."),
   };
-  return k;
+  return f;
 }
 
-config::KeyTable cloud_keys() {
-  static const std::vector<KeySpec> k = {
-      {"generator", Kind::string, "", "\"cloud\": points uniform in a box.", -kInf, kInf, false, false, {"grid", "cloud"}},
-      {"count", Kind::integer, "", "Number of points.", 3, 100000},
-      {"size", Kind::vec3, "", "Edge lengths of the box [X, Y, Z], m (0 along Z gives a planar cloud)."},
-      {"center", Kind::vec3, "[0, 0, 0]", "Centre of the box in the object frame, m."},
-      {"resample", Kind::boolean, "true", "Each Monte Carlo trial draws its own cloud; false: one cloud, drawn from the stream (seed, 2^64-1), for all."},
+const config::Fields<PointGenerator>& cloud_fields() {
+  using F = config::Fields<PointGenerator>;
+  using G = PointGenerator;
+  static const F f{
+      F::choice("generator", &G::kind, "", "\"cloud\": points uniform in a box.",
+                {{"grid", G::Kind::grid}, {"cloud", G::Kind::cloud}}),
+      F::integer("count", &G::count, "", "Number of points.", within(3, 100000)),
+      F::vec3("size", &G::size, "", "Edge lengths of the box [X, Y, Z], m (0 along Z gives a planar cloud)."),
+      F::vec3("center", &G::center, "[0, 0, 0]", "Centre of the box in the object frame, m."),
+      F::boolean("resample", &G::resample, "true", "Each Monte Carlo trial draws its own cloud; false: one cloud, drawn from the stream (seed, 2^64-1), for all."),
   };
-  return k;
+  return f;
 }
+}  // namespace
+
+config::KeyTable monte_carlo_keys() { return monte_carlo_fields().table(); }
+config::KeyTable grid_keys() { return grid_fields().table(); }
+config::KeyTable cloud_keys() { return cloud_fields().table(); }
 
 config::KeyTable sweep_keys() {
   static const std::vector<KeySpec> k = {
@@ -78,14 +97,7 @@ MonteCarloParams read_monte_carlo(const json* j, config::Diagnostics& d) {
   m.present = j != nullptr;
   json empty = json::object();
   config::ObjectReader r(j ? j : &empty, "/monte_carlo", monte_carlo_keys(), d);
-  m.trials = static_cast<std::uint64_t>(r.integer("trials"));
-  m.initial_translation_sigma = r.number("initial_translation_sigma");
-  m.initial_rotation_sigma = r.number("initial_rotation_sigma_deg") * kDeg;
-  m.desired_translation_sigma = r.number("desired_translation_sigma");
-  m.desired_rotation_sigma = r.number("desired_rotation_sigma_deg") * kDeg;
-  m.point_sigma = r.number("point_sigma");
-  m.image_margin_px = r.number("image_margin_px");
-  m.max_redraws = static_cast<int>(r.integer("max_redraws"));
+  monte_carlo_fields().read(r, m);
   r.check_unknown();
   return m;
 }
@@ -108,22 +120,14 @@ Points3 read_point_generator(const json& j, std::uint64_t seed, PointGenerator& 
   if (*gen == "grid") {
     config::ObjectReader r(&j, "/points", grid_keys(), d);
     g.kind = PointGenerator::Kind::grid;
-    r.string("generator");
-    g.rows = static_cast<int>(r.integer("rows"));
-    g.cols = static_cast<int>(r.integer("cols"));
-    g.spacing = r.number("spacing");
-    g.center = r.vec3("center");
+    grid_fields().read(r, g);
     r.check_unknown();
     if (d.items().size() == before && g.rows * g.cols < 3)
       d.error("/points", fmt::format("a grid needs at least 3 points, found {} x {}", g.rows, g.cols));
   } else {
     config::ObjectReader r(&j, "/points", cloud_keys(), d);
     g.kind = PointGenerator::Kind::cloud;
-    r.string("generator");
-    g.count = static_cast<int>(r.integer("count"));
-    g.size = r.vec3("size");
-    g.center = r.vec3("center");
-    g.resample = r.boolean("resample");
+    cloud_fields().read(r, g);
     r.check_unknown();
     if (!(g.size.minCoeff() >= 0)) d.error("/points/size", fmt::format("edge lengths must be >= 0, found [{}, {}, {}]", g.size.x(), g.size.y(), g.size.z()));
   }

@@ -18,16 +18,22 @@ class ConstantDepth final : public DepthEstimator {
   double depth_;
 };
 
-config::KeyTable keys() {
-  static const std::vector<config::KeySpec> k = {
-      {"depth", config::Kind::number, "", "The depth used for every point, m.", 0, config::kInf, true},
-  };
-  return k;
+struct ConstantParams {
+  double depth = 1;  // m
+};
+
+const config::Fields<ConstantParams>& fields() {
+  using F = config::Fields<ConstantParams>;
+  static const F f{F::number("depth", &ConstantParams::depth, "", "The depth used for every point, m.", config::above(0))};
+  return f;
 }
 
+config::KeyTable keys() { return fields().table(); }
+
 EstimatorFactory parse(config::ObjectReader& r) {
-  const double depth = r.number("depth");
-  return [depth](const EstimatorSetup&) { return std::make_unique<ConstantDepth>(depth); };
+  ConstantParams p;
+  fields().read(r, p);
+  return [depth = p.depth](const EstimatorSetup&) { return std::make_unique<ConstantDepth>(depth); };
 }
 
 }  // namespace

@@ -90,23 +90,21 @@ class Ekf final : public DepthEstimator {
   bool started_ = false;
 };
 
-config::KeyTable keys() {
-  static const std::vector<config::KeySpec> k = [] {
-    std::vector<config::KeySpec> t = {
-        {"chi2_gate", config::Kind::number, "0",
-         "Skip the update of a point whose normalized innovation squared exceeds this (2 dof: 9.21 = 1%, "
-         "13.8 = 0.1%); 0 = no gate.",
-         0, config::kInf},
-    };
-    for (auto& c : common_keys()) t.push_back(c);
-    return t;
-  }();
-  return k;
+const config::Fields<EkfParams>& fields() {
+  using F = config::Fields<EkfParams>;
+  static const F f{{F::number("chi2_gate", &EkfParams::gate, "0",
+                              "Skip the update of a point whose normalized innovation squared exceeds this (2 dof: "
+                              "9.21 = 1%, 13.8 = 0.1%); 0 = no gate.",
+                              config::at_least(0))},
+                   common_fields().table()};
+  return f;
 }
+
+config::KeyTable keys() { return fields().table(); }
 
 EstimatorFactory parse(config::ObjectReader& r) {
   EkfParams p;
-  p.gate = r.number("chi2_gate");
+  fields().read(r, p);
   p.common = parse_common(r);
   return [p](const EstimatorSetup& s) { return std::make_unique<Ekf>(p, s); };
 }

@@ -254,54 +254,49 @@ class Gpf final : public DepthEstimator {
   bool started_ = false;
 };
 
-config::KeyTable keys() {
-  static const std::vector<config::KeySpec> k = [] {
-    using config::Kind;
-    using config::kInf;
-    std::vector<config::KeySpec> t = {
-        {"particles", Kind::integer, "200", "Samples M drawn per point and iteration.", 1, 1e7},
-        {"estimate", Kind::string, "\"mean\"",
-         "New mean: the weighted mean of the samples (Kotecha & Djuric's GPF), or argmax, the highest-weight "
-         "sample (paper eq. 11 literally; it wanders).",
-         -kInf, kInf, false, false, {"mean", "argmax"}},
-        {"control_depth", Kind::string, "\"mean\"",
-         "Depth handed to the controller: the belief's mean, or a sample drawn from it (the paper's \"usually\").",
-         -kInf, kInf, false, false, {"mean", "sample"}},
-        {"init", Kind::string, "\"all\"",
-         "all: every point starts at the prior; sequential: point k starts at iteration k from point 0's "
-         "estimate (paper 4.1).",
-         -kInf, kInf, false, false, {"all", "sequential"}},
-        {"likelihood", Kind::string, "\"gaussian\"",
-         "gaussian; or robust: (1 - outlier_probability) Gaussian + outlier_probability uniform over the image.",
-         -kInf, kInf, false, false, {"gaussian", "robust"}},
-        {"outlier_probability", Kind::number, "0.05", "Weight of the uniform part of the robust likelihood.", 0, 1,
-         true, true},
-        {"update", Kind::string, "\"progressive\"",
-         "progressive: the likelihood applied in tempered stages l^a1 ... l^aK (sum 1), each keeping an ESS >= "
-         "target_ess M (robust to a bad prior and large motions); plain: one stage, the paper's eqs. 11-13.",
-         -kInf, kInf, false, false, {"progressive", "plain"}},
-        {"target_ess", Kind::number, "0.5", "Progressive update: ESS each stage keeps, as a fraction of particles.", 0,
-         1, true, true},
-        {"max_stages", Kind::integer, "30",
-         "Progressive update: most stages per point and iteration (the last takes the exponent left).", 1, 1000},
-    };
-    for (auto& c : common_keys()) t.push_back(c);
-    return t;
-  }();
-  return k;
+const config::Fields<GpfParams>& fields() {
+  using F = config::Fields<GpfParams>;
+  using P = GpfParams;
+  using config::within;
+  static const F f{
+      {
+          F::integer("particles", &P::particles, "200", "Samples M drawn per point and iteration.", within(1, 1e7)),
+          F::choice("estimate", &P::argmax, "\"mean\"",
+                    "New mean: the weighted mean of the samples (Kotecha & Djuric's GPF), or argmax, the highest-weight "
+                    "sample (paper eq. 11 literally; it wanders).",
+                    {{"mean", false}, {"argmax", true}}),
+          F::choice("control_depth", &P::control_sample, "\"mean\"",
+                    "Depth handed to the controller: the belief's mean, or a sample drawn from it (the paper's \"usually\").",
+                    {{"mean", false}, {"sample", true}}),
+          F::choice("init", &P::sequential, "\"all\"",
+                    "all: every point starts at the prior; sequential: point k starts at iteration k from point 0's "
+                    "estimate (paper 4.1).",
+                    {{"all", false}, {"sequential", true}}),
+          F::choice("likelihood", &P::robust, "\"gaussian\"",
+                    "gaussian; or robust: (1 - outlier_probability) Gaussian + outlier_probability uniform over the image.",
+                    {{"gaussian", false}, {"robust", true}}),
+          F::number("outlier_probability", &P::outlier_probability, "0.05",
+                    "Weight of the uniform part of the robust likelihood.", config::within_open(0, 1, true, true)),
+          F::choice("update", &P::progressive, "\"progressive\"",
+                    "progressive: the likelihood applied in tempered stages l^a1 ... l^aK (sum 1), each keeping an ESS >= "
+                    "target_ess M (robust to a bad prior and large motions); plain: one stage, the paper's eqs. 11-13.",
+                    {{"progressive", true}, {"plain", false}}),
+          F::number("target_ess", &P::target_ess, "0.5",
+                    "Progressive update: ESS each stage keeps, as a fraction of particles.",
+                    config::within_open(0, 1, true, true)),
+          F::integer("max_stages", &P::max_stages, "30",
+                     "Progressive update: most stages per point and iteration (the last takes the exponent left).",
+                     within(1, 1000)),
+      },
+      common_fields().table()};
+  return f;
 }
+
+config::KeyTable keys() { return fields().table(); }
 
 EstimatorFactory parse(config::ObjectReader& r) {
   GpfParams p;
-  p.particles = static_cast<Eigen::Index>(r.integer("particles"));
-  p.argmax = r.string("estimate") == "argmax";
-  p.control_sample = r.string("control_depth") == "sample";
-  p.sequential = r.string("init") == "sequential";
-  p.robust = r.string("likelihood") == "robust";
-  p.outlier_probability = r.number("outlier_probability");
-  p.progressive = r.string("update") == "progressive";
-  p.target_ess = r.number("target_ess");
-  p.max_stages = static_cast<int>(r.integer("max_stages"));
+  fields().read(r, p);
   p.common = parse_common(r);
   return [p](const EstimatorSetup& s) { return std::make_unique<Gpf>(p, s); };
 }

@@ -165,49 +165,47 @@ class Lsq final : public DepthEstimator {
   bool started_ = false;
 };
 
-config::KeyTable keys() {
-  using config::Kind;
-  using config::kInf;
-  static const std::vector<config::KeySpec> k = {
-      {"variant", Kind::string, "\"robust\"",
-       "mvtb: the Machine Vision Toolbox's estimator exactly (smoothing in Z from 0, Jacobian at the current "
-       "features, no guards); robust: exact two-view geometry, smoothing in 1/Z carried through the motion, gate "
-       "and clamp.",
-       -kInf, kInf, false, false, {"mvtb", "robust"}},
-      {"prior_depth", Kind::number, "1",
-       "Depth of every point until its first informative frame, m (mvtb: at the first frame only, where the "
-       "toolbox uses the true depth).",
-       0, kInf, true},
-      {"smoothing", Kind::number, "null",
-       "Smoothing factor alpha in [0, 1) (default 0.8 for mvtb, 0.99 for robust). mvtb: theta <- alpha theta + "
-       "(1 - alpha) / eta, in Z from 0; robust: the weight of the past frames in a least squares of 1/Z over all "
-       "frames (each weighted by its information).",
-       0, 1, false, true},
-      {"gate", Kind::number, "3",
-       "robust: use a frame only when the expected translational flow |a|/Z reaches this many pixel sigmas "
-       "(its estimate of 1/Z then has a relative error <= sqrt(2)/gate); 0 = no gate.",
-       0, kInf},
-      {"min_pixel_sigma", Kind::number, "0.2",
-       "robust: floor of the pixel noise the gate compares with, px (noise.pixel_sigma when larger).", 0, kInf,
-       true},
-      {"min_depth", Kind::number, "0.05", "robust: the depth is clamped to [min_depth, max_depth], m.", 0, kInf,
-       true},
-      {"max_depth", Kind::number, "20", "robust: upper end of the depth clamp, m.", 0, kInf, true},
+const config::Fields<LsqParams>& fields() {
+  using F = config::Fields<LsqParams>;
+  using P = LsqParams;
+  using config::above;
+  using config::at_least;
+  static const F f{
+      F::choice("variant", &P::variant, "\"robust\"",
+                "mvtb: the Machine Vision Toolbox's estimator exactly (smoothing in Z from 0, Jacobian at the current "
+                "features, no guards); robust: exact two-view geometry, smoothing in 1/Z carried through the motion, gate "
+                "and clamp.",
+                {{"mvtb", Variant::mvtb}, {"robust", Variant::robust}}),
+      F::number("prior_depth", &P::prior_depth, "1",
+                "Depth of every point until its first informative frame, m (mvtb: at the first frame only, where the "
+                "toolbox uses the true depth).",
+                above(0)),
+      // Its default depends on the variant: read below.
+      F::other("smoothing", config::Kind::number, "null",
+               "Smoothing factor alpha in [0, 1) (default 0.8 for mvtb, 0.99 for robust). mvtb: theta <- alpha theta + "
+               "(1 - alpha) / eta, in Z from 0; robust: the weight of the past frames in a least squares of 1/Z over all "
+               "frames (each weighted by its information).",
+               config::within_open(0, 1, false, true)),
+      F::number("gate", &P::gate, "3",
+                "robust: use a frame only when the expected translational flow |a|/Z reaches this many pixel sigmas "
+                "(its estimate of 1/Z then has a relative error <= sqrt(2)/gate); 0 = no gate.",
+                at_least(0)),
+      F::number("min_pixel_sigma", &P::min_pixel_sigma, "0.2",
+                "robust: floor of the pixel noise the gate compares with, px (noise.pixel_sigma when larger).", above(0)),
+      F::number("min_depth", &P::z_min, "0.05", "robust: the depth is clamped to [min_depth, max_depth], m.", above(0)),
+      F::number("max_depth", &P::z_max, "20", "robust: upper end of the depth clamp, m.", above(0)),
   };
-  return k;
+  return f;
 }
+
+config::KeyTable keys() { return fields().table(); }
 
 EstimatorFactory parse(config::ObjectReader& r) {
   LsqParams p;
-  p.variant = r.string("variant") == "mvtb" ? Variant::mvtb : Variant::robust;
-  p.prior_depth = r.number("prior_depth");
+  fields().read(r, p);
   p.alpha = r.has("smoothing") && !r.raw("smoothing")->is_null() ? r.number("smoothing")
             : p.variant == Variant::mvtb                               ? 0.8
                                                                        : 0.99;
-  p.gate = r.number("gate");
-  p.min_pixel_sigma = r.number("min_pixel_sigma");
-  p.z_min = r.number("min_depth");
-  p.z_max = r.number("max_depth");
   if (!(p.z_min < p.z_max))
     r.diag().error(r.path_of("max_depth"),
                    fmt::format("expected max_depth > min_depth ({}), found {}", p.z_min, p.z_max));

@@ -28,19 +28,28 @@ class NoisyDepth final : public DepthEstimator {
   bool random_;
 };
 
-config::KeyTable keys() {
-  static const std::vector<config::KeySpec> k = {
-      {"relative_error", config::Kind::number, "", "Relative depth error (0.1 = 10%); may be negative in bias mode.", -0.99, 10},
-      {"mode", config::Kind::string, "\"bias\"", "bias: fixed factor; random: a fresh Gaussian factor every iteration.",
-       -config::kInf, config::kInf, false, false, {"bias", "random"}},
+struct NoisyParams {
+  double relative_error = 0;
+  bool random = false;  // mode: "random" (a fresh factor each iteration) or "bias"
+};
+
+const config::Fields<NoisyParams>& fields() {
+  using F = config::Fields<NoisyParams>;
+  static const F f{
+      F::number("relative_error", &NoisyParams::relative_error, "",
+                "Relative depth error (0.1 = 10%); may be negative in bias mode.", config::within(-0.99, 10)),
+      F::choice("mode", &NoisyParams::random, "\"bias\"",
+                "bias: fixed factor; random: a fresh Gaussian factor every iteration.", {{"bias", false}, {"random", true}}),
   };
-  return k;
+  return f;
 }
 
+config::KeyTable keys() { return fields().table(); }
+
 EstimatorFactory parse(config::ObjectReader& r) {
-  const double rel = r.number("relative_error");
-  const bool random = r.string("mode") == "random";
-  return [rel, random](const EstimatorSetup&) { return std::make_unique<NoisyDepth>(rel, random); };
+  NoisyParams p;
+  fields().read(r, p);
+  return [p](const EstimatorSetup&) { return std::make_unique<NoisyDepth>(p.relative_error, p.random); };
 }
 
 }  // namespace

@@ -165,40 +165,36 @@ class Observer final : public DepthEstimator {
   bool started_ = false;
 };
 
-config::KeyTable keys() {
-  using config::Kind;
-  using config::kInf;
-  static const std::vector<config::KeySpec> k = {
-      {"projection", Kind::string, "\"planar\"",
-       "planar: xi = (x, y), chi = 1/Z (De Luca et al. 2008); spherical: xi = X/|X|, chi = 1/|X| (Spica et al. "
-       "2014).",
-       -kInf, kInf, false, false, {"planar", "spherical"}},
-      {"prior_depth", Kind::number, "1", "Initial depth of every point at the first frame, m.", 0, kInf, true},
-      {"alpha", Kind::number, "500",
-       "Gain alpha of the chi update (1/m^2): the error converges at the rate sqrt(alpha) |Omega|.", 0, kInf, true},
-      {"gain_rule", Kind::string, "\"critical\"",
-       "H = c I with c = max(2 sqrt(alpha) |Omega|, h) (critical: critical damping, Spica & Robuffo Giordano "
-       "2013) or c = h (fixed).",
-       -kInf, kInf, false, false, {"critical", "fixed"}},
-      {"h", Kind::number, "1",
-       "Fixed innovation gain (1/s): H = h I for gain_rule fixed, the floor of the critical gain otherwise.",
-       0, kInf, true},
-      {"min_depth", Kind::number, "0.01", "The estimated depth is clamped to [min_depth, max_depth], m.", 0, kInf,
-       true},
-      {"max_depth", Kind::number, "100", "Upper end of the clamp of the estimated depth, m.", 0, kInf, true},
+const config::Fields<ObserverParams>& fields() {
+  using F = config::Fields<ObserverParams>;
+  using P = ObserverParams;
+  using config::above;
+  static const F f{
+      F::choice("projection", &P::projection, "\"planar\"",
+                "planar: xi = (x, y), chi = 1/Z (De Luca et al. 2008); spherical: xi = X/|X|, chi = 1/|X| (Spica et al. "
+                "2014).",
+                {{"planar", observer::Projection::planar}, {"spherical", observer::Projection::spherical}}),
+      F::number("prior_depth", &P::prior_depth, "1", "Initial depth of every point at the first frame, m.", above(0)),
+      F::number("alpha", config::via(&P::gains, &observer::Gains::alpha), "500",
+                "Gain alpha of the chi update (1/m^2): the error converges at the rate sqrt(alpha) |Omega|.", above(0)),
+      F::choice("gain_rule", config::via(&P::gains, &observer::Gains::critical), "\"critical\"",
+                "H = c I with c = max(2 sqrt(alpha) |Omega|, h) (critical: critical damping, Spica & Robuffo Giordano "
+                "2013) or c = h (fixed).",
+                {{"critical", true}, {"fixed", false}}),
+      F::number("h", config::via(&P::gains, &observer::Gains::h), "1",
+                "Fixed innovation gain (1/s): H = h I for gain_rule fixed, the floor of the critical gain otherwise.",
+                above(0)),
+      F::number("min_depth", &P::z_min, "0.01", "The estimated depth is clamped to [min_depth, max_depth], m.", above(0)),
+      F::number("max_depth", &P::z_max, "100", "Upper end of the clamp of the estimated depth, m.", above(0)),
   };
-  return k;
+  return f;
 }
+
+config::KeyTable keys() { return fields().table(); }
 
 EstimatorFactory parse(config::ObjectReader& r) {
   ObserverParams p;
-  p.projection = r.string("projection") == "spherical" ? observer::Projection::spherical : observer::Projection::planar;
-  p.prior_depth = r.number("prior_depth");
-  p.gains.alpha = r.number("alpha");
-  p.gains.critical = r.string("gain_rule") == "critical";
-  p.gains.h = r.number("h");
-  p.z_min = r.number("min_depth");
-  p.z_max = r.number("max_depth");
+  fields().read(r, p);
   if (!(p.z_max > p.z_min))
     r.diag().error(r.path_of("max_depth"),
                    fmt::format("expected max_depth > min_depth = {}, found {}", p.z_min, p.z_max));

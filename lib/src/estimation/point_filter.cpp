@@ -8,31 +8,40 @@
 
 namespace ibvs::point_model {
 
-std::vector<config::KeySpec> common_keys() {
+const config::Fields<FilterCommon>& common_fields() {
+  using F = config::Fields<FilterCommon>;
+  using C = FilterCommon;
+  using config::above;
+  using config::at_least;
   using config::Kind;
-  using config::kInf;
-  return {
-      {"parametrization", Kind::string, "\"inverse_depth\"",
-       "State of each point: cartesian (X, Y, Z) as in the paper, or inverse_depth (x, y, 1/Z), in which the "
-       "pixel likelihood is Gaussian.",
-       -kInf, kInf, false, false, {"cartesian", "inverse_depth"}},
-      {"prior_depth", Kind::number, "1", "Prior depth of every point at the first frame, m.", 0, kInf, true},
-      {"prior_depth_sigma", Kind::number, "0.3", "Standard deviation of the prior depth, m.", 0, kInf, true},
-      {"prior_depth_range", Kind::array, "null",
-       "[min, max] m: a uniform prior depth instead of prior_depth +- prior_depth_sigma (moment-matched: in Z for "
-       "cartesian, in 1/Z for inverse_depth)."},
-      {"process_noise", Kind::array, "null",
-       "[m/s, deg/s]: assumed error per component of the commanded twist; Q = dt^2 (sv^2 I + sw^2 [X]x [X]x^T) "
-       "for a point X (default: noise.velocity_sigma, floored by min_process_noise)."},
-      {"min_process_noise", Kind::array, "[0.0005, 0.025]",
-       "[m/s, deg/s]: floor of the default process noise (a simulation without actuation noise still needs "
-       "some, or the filter locks up)."},
-      {"pixel_sigma", Kind::number, "null", "Measurement noise the filter assumes, px (default: noise.pixel_sigma).",
-       0, kInf},
-      {"min_pixel_sigma", Kind::number, "0.2",
-       "Floor of the assumed pixel noise, px (a noise-free simulation still needs a likelihood of some width).", 0,
-       kInf, true},
+  static const F f{
+      F::choice("parametrization", &C::param, "\"inverse_depth\"",
+                "State of each point: cartesian (X, Y, Z) as in the paper, or inverse_depth (x, y, 1/Z), in which the "
+                "pixel likelihood is Gaussian.",
+                {{"cartesian", Param::cartesian}, {"inverse_depth", Param::inverse_depth}}),
+      F::number("prior_depth", &C::prior_depth, "1", "Prior depth of every point at the first frame, m.", above(0)),
+      F::number("prior_depth_sigma", &C::prior_sigma, "0.3", "Standard deviation of the prior depth, m.", above(0)),
+      // The pairs depend on each other and on the keys above: read by parse_common.
+      F::other("prior_depth_range", Kind::pair, "null",
+               "[min, max] m: a uniform prior depth instead of prior_depth +- prior_depth_sigma (moment-matched: in Z for "
+               "cartesian, in 1/Z for inverse_depth).",
+               above(0)),
+      F::other("process_noise", Kind::pair, "null",
+               "[m/s, deg/s]: assumed error per component of the commanded twist; Q = dt^2 (sv^2 I + sw^2 [X]x [X]x^T) "
+               "for a point X (default: noise.velocity_sigma, floored by min_process_noise).",
+               at_least(0)),
+      F::other("min_process_noise", Kind::pair, "[0.0005, 0.025]",
+               "[m/s, deg/s]: floor of the default process noise (a simulation without actuation noise still needs "
+               "some, or the filter locks up).",
+               at_least(0)),
+      // null: the setup's noise.pixel_sigma (the member keeps its -1).
+      F::number("pixel_sigma", &C::pixel_sigma, "null",
+                "Measurement noise the filter assumes, px (default: noise.pixel_sigma).", at_least(0)),
+      F::number("min_pixel_sigma", &C::min_pixel_sigma, "0.2",
+                "Floor of the assumed pixel noise, px (a noise-free simulation still needs a likelihood of some width).",
+                above(0)),
   };
+  return f;
 }
 
 namespace {
@@ -53,9 +62,7 @@ bool read_pair(config::ObjectReader& r, std::string_view key, const char* what, 
 
 FilterCommon parse_common(config::ObjectReader& r) {
   FilterCommon c;
-  c.param = r.string("parametrization") == "cartesian" ? Param::cartesian : Param::inverse_depth;
-  c.prior_depth = r.number("prior_depth");
-  c.prior_sigma = r.number("prior_depth_sigma");
+  common_fields().read(r, c);
   double lo = 0, hi = 0;
   if (read_pair(r, "prior_depth_range", "[min, max] depths in m", lo, hi)) {
     if (!(lo > 0 && hi > lo)) {
@@ -82,8 +89,6 @@ FilterCommon parse_common(config::ObjectReader& r) {
       c.min_sv = sv, c.min_sw = sw;
     }
   }
-  c.pixel_sigma = r.has("pixel_sigma") && !r.raw("pixel_sigma")->is_null() ? r.number("pixel_sigma") : -1;
-  c.min_pixel_sigma = r.number("min_pixel_sigma");
   return c;
 }
 

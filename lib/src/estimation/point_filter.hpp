@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ibvs/config/keys.hpp"
+#include "ibvs/config/fields.hpp"
 #include "ibvs/config/reader.hpp"
 #include "ibvs/estimation/depth_estimator.hpp"
 #include "ibvs/estimation/point_model.hpp"
@@ -26,8 +27,8 @@ struct FilterCommon {
   double min_pixel_sigma = 0.2;
 };
 
-/// The keys both filters read, with their help text.
-std::vector<config::KeySpec> common_keys();
+/// The keys both filters read, bound to FilterCommon.
+const config::Fields<FilterCommon>& common_fields();
 /// Reads them (reporting problems into r's diagnostics).
 FilterCommon parse_common(config::ObjectReader& r);
 

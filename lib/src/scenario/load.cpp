@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "ibvs/scenario/config.hpp"
+#include "ibvs/scenario/blocks.hpp"
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/config/reader.hpp"
 #include "ibvs/geometry/rotation.hpp"
@@ -17,7 +18,7 @@ constexpr double kDeg = M_PI / 180.0;
 
 SE3 read_pose(const json* j, const std::string& path, Diagnostics& d) {
   if (!j) return {};  // missing: reported by the caller
-  ObjectReader r(j, path, pose_keys(), d);
+  ObjectReader r(j, path, pose_fields().table(), d);
   const Vec3 t = r.vec3("translation");
   const char* forms[] = {"thetau_deg", "rpy_deg", "quaternion"};
   int given = 0;
@@ -100,18 +101,12 @@ Config parse(const json& j, const std::string& file) {
   c.resolved = j;
   if (!j.is_object()) throw ConfigError(file, {{"", fmt::format("expected a JSON object, found {}", show(j))}});
 
-  ObjectReader top(&j, "", top_keys(), d);
-  c.name = top.string("name");
-  c.seed = static_cast<std::uint64_t>(top.integer("seed"));
+  ObjectReader top(&j, "", top_fields().table(), d);
+  top_fields().read(top, c);
 
   if (const json* cam = top.raw("camera")) {
-    ObjectReader r(cam, "/camera", camera_keys(), d);
-    c.camera.fx = r.number("fx");
-    c.camera.fy = r.number("fy");
-    c.camera.cx = r.number("cx");
-    c.camera.cy = r.number("cy");
-    c.camera.width = static_cast<int>(r.integer("width"));
-    c.camera.height = static_cast<int>(r.integer("height"));
+    ObjectReader r(cam, "/camera", camera_fields().table(), d);
+    camera_fields().read(r, c.camera);
     r.check_unknown();
   } else {
     d.error("/camera", "missing required key (expected an object)");
@@ -129,34 +124,22 @@ Config parse(const json& j, const std::string& file) {
   {
     json storage = json::object();
     const json* cj = top.raw("control") ? top.raw("control") : &storage;
-    ObjectReader r(cj, "/control", control_keys(), d);
-    c.control.gain = r.number("gain");
-    c.control.dt = r.number("dt");
-    const std::string mode = r.string("interaction");
-    c.control.interaction = mode == "desired" ? Interaction::desired
-                            : mode == "mean"  ? Interaction::mean
-                                              : Interaction::current;
-    c.max_iterations = static_cast<int>(r.integer("max_iterations"));
-    c.tolerance = r.number("tolerance");
-    c.control.max_translation_velocity = r.number("max_translation_velocity");
-    c.control.max_rotation_velocity = r.number("max_rotation_velocity_deg") * kDeg;
-    c.divergence_factor = r.number("divergence_factor");
+    ObjectReader r(cj, "/control", control_fields().table(), d);
+    control_fields().read(r, c);
     if (const json* a = r.raw("adaptive_gain"); a && !a->is_null()) {
-      ObjectReader ar(a, "/control/adaptive_gain", adaptive_gain_keys(), d);
-      AdaptiveGain g{ar.number("lambda_0"), ar.number("lambda_inf"), ar.number("slope_0")};
+      ObjectReader ar(a, "/control/adaptive_gain", adaptive_gain_fields().table(), d);
+      AdaptiveGain g;
+      adaptive_gain_fields().read(ar, g);
       if (g.lambda_0 < g.lambda_inf)
         d.error("/control/adaptive_gain", fmt::format("lambda_0 ({}) must be >= lambda_inf ({})", g.lambda_0, g.lambda_inf));
       ar.check_unknown();
       c.control.adaptive = g;
     }
-    c.control.law = r.string("law") == "large_projection" ? ControlLaw::large_projection : ControlLaw::classic;
     {
       const json* lj = r.raw("large_projection");
-      ObjectReader lr(lj && !lj->is_null() ? lj : &storage, "/control/large_projection", large_projection_keys(), d);
+      ObjectReader lr(lj && !lj->is_null() ? lj : &storage, "/control/large_projection", large_projection_fields().table(), d);
       auto& lp = c.control.large_projection;
-      lp.switch_high = lr.number("switch_high");
-      lp.switch_low = lr.number("switch_low");
-      lp.primary = lr.string("primary") == "classic" ? LargeProjection::Primary::classic : LargeProjection::Primary::norm;
+      large_projection_fields().read(lr, lp);
       if (!(lp.switch_low < lp.switch_high))
         d.error("/control/large_projection/switch_low",
                 fmt::format("expected switch_low < switch_high = {}, found {}", lp.switch_high, lp.switch_low));
@@ -164,12 +147,9 @@ Config parse(const json& j, const std::string& file) {
     }
     {
       const json* aj = r.raw("active_estimation");
-      ObjectReader ar(aj && !aj->is_null() ? aj : &storage, "/control/active_estimation", active_estimation_keys(), d);
+      ObjectReader ar(aj && !aj->is_null() ? aj : &storage, "/control/active_estimation", active_estimation_fields().table(), d);
       auto& a = c.control.active;
-      a.enabled = ar.boolean("enabled");
-      a.target_excitation = ar.number("target_excitation");
-      a.max_speed = ar.number("max_speed");
-      a.uncertainty_goal = ar.number("uncertainty_goal");
+      active_estimation_fields().read(ar, a);
       if (a.enabled && c.control.law != ControlLaw::large_projection)
         d.error("/control/active_estimation/enabled",
                 "expected control.law = \"large_projection\" with active estimation (the classic law leaves no "
@@ -182,9 +162,8 @@ Config parse(const json& j, const std::string& file) {
   {
     json storage = json::object();
     const json* nj = top.raw("noise") ? top.raw("noise") : &storage;
-    ObjectReader r(nj, "/noise", noise_keys(), d);
-    c.noise.pixel_sigma = r.number("pixel_sigma");
-    c.noise.outlier_probability = r.number("outlier_probability");
+    ObjectReader r(nj, "/noise", noise_fields().table(), d);
+    noise_fields().read(r, c.noise);
     if (const json* vs = r.raw("velocity_sigma")) {
       if (!vs->is_array() || vs->size() != 2 || !(*vs)[0].is_number() || !(*vs)[1].is_number() ||
           !((*vs)[0].get<double>() >= 0) || !((*vs)[1].get<double>() >= 0) ||
@@ -200,7 +179,7 @@ Config parse(const json& j, const std::string& file) {
   }
 
   {
-    json storage = json::parse(find_key(top_keys(), "estimator")->default_json);
+    json storage = json::parse(find_key(top_fields().table(), "estimator")->default_json);
     const json* ej = top.raw("estimator") ? top.raw("estimator") : &storage;
     std::vector<std::string> names;
     for (const EstimatorInfo* e : all_estimators()) names.emplace_back(e->name);

@@ -1,7 +1,8 @@
 #pragma once
 // Key tables: every config key with its type, default, range and meaning.
-// The same table drives validation, `ibvs keys` / `ibvs estimators NAME`, and
-// the documentation, so they cannot disagree.
+// The same table drives validation, `ibvs keys` / `ibvs estimators NAME`, the
+// config reference and the JSON Schema, so they cannot disagree. Tables are
+// written as Fields (config/fields.hpp), which bind each key to its member.
 #include <limits>
 #include <span>
 #include <string>
@@ -10,7 +11,8 @@
 
 namespace ibvs::config {
 
-enum class Kind { number, integer, boolean, string, vec3, vec4, array, object };
+/// pair: [a, b], two finite numbers, the range applying to each.
+enum class Kind { number, integer, boolean, string, vec3, vec4, pair, array, object };
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -40,18 +42,7 @@ struct Block {
   std::string help;
   KeyTable keys;
 };
-/// The core blocks, in the order `ibvs keys` prints them.
-std::span<const Block> core_blocks();
+// The blocks themselves: scenario/blocks.hpp (core_blocks) and each
+// estimator's keys() (estimation/registry.hpp).
 
-}  // namespace ibvs::config
-
-namespace ibvs::config {
-KeyTable top_keys();
-KeyTable camera_keys();
-KeyTable pose_keys();
-KeyTable control_keys();
-KeyTable large_projection_keys();
-KeyTable active_estimation_keys();
-KeyTable adaptive_gain_keys();
-KeyTable noise_keys();
 }  // namespace ibvs::config

@@ -8,6 +8,7 @@
 #include <span>
 #include <string_view>
 
+#include "ibvs/config/fields.hpp"
 #include "ibvs/config/keys.hpp"
 #include "ibvs/config/reader.hpp"
 #include "ibvs/estimation/depth_estimator.hpp"

@@ -1,0 +1,157 @@
+#include "ibvs/scenario/blocks.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace ibvs::config {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}  // namespace
+
+// Function-local tables: safe to use from other static initializers.
+
+const Fields<Config>& top_fields() {
+  using F = Fields<Config>;
+  static const F f{
+      F::text("name", &Config::name, "\"ibvs\"", "Experiment name, copied into summaries."),
+      F::other("camera", Kind::object, "", "Pinhole intrinsics and image size (see /camera)."),
+      F::other("points", Kind::array, "", "Object-frame points [[X, Y, Z], ...] in metres, at least 3; or a generator {\"generator\": \"grid\" | \"cloud\", ...} (see /points)."),
+      F::other("initial_pose", Kind::object, "", "cMo at the start (see /initial_pose)."),
+      F::other("desired_pose", Kind::object, "", "cMo at the goal; the desired image is taken there."),
+      F::other("control", Kind::object, "{}", "Control law, step and stopping rules (see /control)."),
+      F::other("estimator", Kind::object, "{\"type\": \"true\"}", "Depth estimator (see `ibvs estimators`)."),
+      F::other("noise", Kind::object, "{}", "Measurement and actuation noise (see /noise)."),
+      F::integer("seed", &Config::seed, "1", "Seed of every random draw; trial k uses the stream (seed, k).", within(0, 4.6e18)),
+      F::other("monte_carlo", Kind::object, "null", "Per-trial perturbations of `ibvs mc` (see /monte_carlo)."),
+      F::other("sweep", Kind::object, "null", "Keys `ibvs sweep` varies (see /sweep)."),
+  };
+  return f;
+}
+
+const Fields<Pinhole>& camera_fields() {
+  using F = Fields<Pinhole>;
+  static const F f{
+      F::number("fx", &Pinhole::fx, "", "Focal length along x, px.", above(0)),
+      F::number("fy", &Pinhole::fy, "", "Focal length along y, px.", above(0)),
+      F::number("cx", &Pinhole::cx, "", "Principal point x, px."),
+      F::number("cy", &Pinhole::cy, "", "Principal point y, px."),
+      F::integer("width", &Pinhole::width, "", "Image width, px.", within(1, 1e6)),
+      F::integer("height", &Pinhole::height, "", "Image height, px.", within(1, 1e6)),
+  };
+  return f;
+}
+
+const Fields<SE3>& pose_fields() {
+  using F = Fields<SE3>;
+  static const F f{
+      F::other("translation", Kind::vec3, "", "t of cMo, metres: the object origin in the camera frame."),
+      F::other("thetau_deg", Kind::vec3, "null", "Rotation as axis*angle (ViSP's theta-u), degrees."),
+      F::other("rpy_deg", Kind::vec3, "null", "Rotation as [roll, pitch, yaw], degrees; R = Rz(yaw) Ry(pitch) Rx(roll)."),
+      F::other("quaternion", Kind::vec4, "null", "Rotation as [w, x, y, z]; normalized on read."),
+  };
+  return f;
+}
+
+const Fields<Config>& control_fields() {
+  using F = Fields<Config>;
+  using C = ControlParams;
+  static const F f{
+      F::number("gain", via(&Config::control, &C::gain), "0.5", "Constant gain lambda of v = -lambda pinv(L) e.", above(0)),
+      F::number("dt", via(&Config::control, &C::dt), "0.04", "Sampling period, s: each velocity is held this long.", above(0)),
+      F::choice("interaction", via(&Config::control, &C::interaction), "\"current\"",
+                "Which L_hat: at the current features and estimated depths, at the desired ones, or their mean.",
+                {{"current", Interaction::current}, {"desired", Interaction::desired}, {"mean", Interaction::mean}}),
+      F::integer("max_iterations", &Config::max_iterations, "1000",
+                 "At most this many camera motions: the last row is iteration max_iterations (ViSP's count).", within(1, 1e8)),
+      F::number("tolerance", &Config::tolerance, "1e-5", "Converged when ||e|| (normalized) falls below this.", above(0)),
+      F::other("adaptive_gain", Kind::object, "null", "ViSP's adaptive gain {lambda_0, lambda_inf, slope_0}; replaces gain."),
+      F::number("max_translation_velocity", via(&Config::control, &C::max_translation_velocity), "0",
+                "Saturation of |v|, m/s; 0 = off. Scales the whole twist.", at_least(0)),
+      F::number("max_rotation_velocity_deg", via(&Config::control, &C::max_rotation_velocity), "0",
+                "Saturation of |w|, deg/s; 0 = off. Scales the whole twist.", at_least(0), kDeg),
+      F::number("divergence_factor", &Config::divergence_factor, "100",
+                "Diverged when ||e|| exceeds this times max(||e_0||, tolerance).", above(1)),
+      F::choice("law", via(&Config::control, &C::law), "\"classic\"",
+                "classic: v = -lambda pinv(L) e; large_projection: servo ||e|| (Marey & Chaumette 2010), leaving a 5-D null space for active_estimation, with a smooth switch back to classic near the goal (see /control/large_projection).",
+                {{"classic", ControlLaw::classic}, {"large_projection", ControlLaw::large_projection}}),
+      F::other("large_projection", Kind::object, "{}", "Switch of the large projection law (see /control/large_projection)."),
+      F::other("active_estimation", Kind::object, "{}", "Null-space motion that excites depth estimation; needs law large_projection (see /control/active_estimation)."),
+  };
+  return f;
+}
+
+const Fields<AdaptiveGain>& adaptive_gain_fields() {
+  using F = Fields<AdaptiveGain>;
+  static const F f{
+      F::number("lambda_0", &AdaptiveGain::lambda_0, "", "Gain at ||pinv(L) e||_inf = 0.", above(0)),
+      F::number("lambda_inf", &AdaptiveGain::lambda_inf, "", "Gain for large errors.", above(0)),
+      F::number("slope_0", &AdaptiveGain::slope_0, "", "Slope of lambda at 0.", above(0)),
+  };
+  return f;
+}
+
+const Fields<LargeProjection>& large_projection_fields() {
+  using F = Fields<LargeProjection>;
+  using P = LargeProjection::Primary;
+  static const F f{
+      F::number("switch_high", &LargeProjection::switch_high, "0.2", "Pure norm law while ||e|| >= switch_high ||e_0||.",
+                within_open(0, 1, true, false)),
+      F::number("switch_low", &LargeProjection::switch_low, "0.02",
+                "Pure classic law once ||e|| <= switch_low ||e_0||; a sigmoid in between.", within(0, 1)),
+      F::choice("primary", &LargeProjection::primary, "\"norm\"",
+                "The twist far from the goal: norm, the norm law (Marey & Chaumette); classic, the classic law throughout with only the null-space term added (same rate of ||e||, the classic path).",
+                {{"norm", P::norm}, {"classic", P::classic}}),
+  };
+  return f;
+}
+
+const Fields<ActiveEstimation>& active_estimation_fields() {
+  using F = Fields<ActiveEstimation>;
+  using A = ActiveEstimation;
+  static const F f{
+      F::boolean("enabled", &A::enabled, "false", "Add the active term z in the null space of the norm task."),
+      F::number("target_excitation", &A::target_excitation, "0.0025",
+                "Excitation min_i |Omega_i(v)|^2 sought, m^2/s^2 (0.0025 = a 5 cm/s motion across the rays).", above(0)),
+      F::number("max_speed", &A::max_speed, "0.05", "Largest translational speed of z, m/s.", above(0)),
+      F::number("uncertainty_goal", &A::uncertainty_goal, "0.005",
+                "z fades out as the worst relative depth uncertainty falls from 2x this to this (gpf, ekf: zstd / zhat; observer: the fraction of its error left).",
+                above(0)),
+  };
+  return f;
+}
+
+const Fields<NoiseParams>& noise_fields() {
+  using F = Fields<NoiseParams>;
+  static const F f{
+      F::number("pixel_sigma", &NoiseParams::pixel_sigma, "0", "Gaussian noise added to each measured pixel coordinate, px.", at_least(0)),
+      F::other("velocity_sigma", Kind::pair, "[0, 0]",
+               "Actuation noise [translation m/s, rotation deg/s] added per component to the executed twist; estimators see the commanded one.",
+               at_least(0)),
+      F::number("outlier_probability", &NoiseParams::outlier_probability, "0",
+                "Probability that a measured point is replaced by a uniform draw in the image.", within(0, 1)),
+  };
+  return f;
+}
+
+std::span<const Block> core_blocks() {
+  static const std::vector<Block> blocks = {
+      {"", "Top level", top_fields().table()},
+      {"/camera", "Pinhole camera", camera_fields().table()},
+      {"/initial_pose", "A pose (also /desired_pose): translation and exactly one rotation key", pose_fields().table()},
+      {"/control", "Control law", control_fields().table()},
+      {"/control/adaptive_gain", "ViSP's vpAdaptiveGain", adaptive_gain_fields().table()},
+      {"/control/large_projection", "Switch of the large projection law", large_projection_fields().table()},
+      {"/control/active_estimation", "Active depth estimation (Spica, Robuffo Giordano & Chaumette 2017)",
+       active_estimation_fields().table()},
+      {"/noise", "Noise", noise_fields().table()},
+      {"/monte_carlo", "Monte Carlo perturbations, drawn per trial", experiment::monte_carlo_keys()},
+      {"/points (grid)", "Point generator: planar grid", experiment::grid_keys()},
+      {"/points (cloud)", "Point generator: random cloud in a box", experiment::cloud_keys()},
+      {"/sweep", "Sweep grid", experiment::sweep_keys()},
+      {"/sweep/vary/N", "One sweep axis", experiment::sweep_axis_keys()},
+  };
+  return blocks;
+}
+
+}  // namespace ibvs::config
