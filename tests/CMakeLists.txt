@@ -51,3 +51,9 @@ add_test(NAME layers.no_include_cycles
 add_test(NAME layers.no_include_cycles_in_experiment
          COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py --split experiment
                  ${PROJECT_SOURCE_DIR})
+
+# Every file path that README.md, docs/*.md and `ibvs ... --help` name exists
+# (Markdown links with their anchors, and repository paths in the text).
+add_test(NAME docs.named_paths_exist
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_paths.py ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:ibvs>)
