@@ -66,6 +66,11 @@ endif()
 
 include(GNUInstallDirs)
 install(TARGETS ibvs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The manual page ibvs(1), made by the binary from its own help text.
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/ibvs.1 COMMAND ibvs man --output ${PROJECT_BINARY_DIR}/ibvs.1
+                   DEPENDS ibvs COMMENT "Writing the man page ibvs.1")
+add_custom_target(ibvs_man ALL DEPENDS ${PROJECT_BINARY_DIR}/ibvs.1)
+install(FILES ${PROJECT_BINARY_DIR}/ibvs.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ibvs/configs)
 install(DIRECTORY share/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ibvs USE_SOURCE_PERMISSIONS)
 # bash-completion loads completions/<command> on demand.

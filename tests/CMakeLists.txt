@@ -57,3 +57,9 @@ add_test(NAME layers.no_include_cycles_in_experiment
 add_test(NAME docs.named_paths_exist
          COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_paths.py ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:ibvs>)
+# The man page ibvs(1) lists what --help lists, and groff reads it cleanly.
+add_test(NAME docs.man_page_matches_help
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_man.py $<TARGET_FILE:ibvs>)
+# cmake --install gives a working tool (binary, man page, configs, scripts, schema).
+add_test(NAME docs.install_is_complete
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_install.py ${PROJECT_BINARY_DIR})
