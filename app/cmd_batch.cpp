@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "ibvs/config/diagnostics.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/io/atomic_file.hpp"
@@ -34,25 +35,8 @@ struct BatchOptions {
   int threads = 0;
   bool force = false;
   bool quiet = false;
+  std::string command_line;  // as typed, for each member's run.json / summary.json
 };
-
-/// A config without monte_carlo or sweep blocks: one trial into DIR/trace.csv.
-int run_single(const std::string& file, const std::vector<std::string>& sets, const fs::path& dir, bool force,
-               Brief& brief) {
-  const Config cfg = config::load(file, sets);
-  check_footprint(cfg, {.threads = 1, .traces = true, .keep_trial_stats = false}, file, false);
-  experiment::ResultFolder folder(dir);  // locked for the run
-  folder.claim(force);
-  io::AtomicFile out(folder / "trace.csv", true);
-  Workspace ws(cfg);
-  const TrialSetup setup = TrialSetup::nominal(cfg);
-  io::TraceCsvWriter writer(out, ws);
-  const TrialResult r = run_trial(cfg, ws, setup, &writer, &stop_requested());
-  out.commit();
-  brief.text = fmt::format("{} after {} iterations{}", to_string(r.status), r.iterations,
-                           r.reason.empty() ? "" : " - " + r.reason);
-  return r.status == Status::interrupted ? kFailure : kOk;
-}
 
 /// Every *.json of a folder (sorted), or the file itself.
 std::vector<std::string> expand_inputs(const std::vector<std::string>& inputs) {
@@ -72,26 +56,72 @@ std::vector<std::string> expand_inputs(const std::vector<std::string>& inputs) {
   return files;
 }
 
+}  // namespace
+
+std::vector<std::string> member_names(const std::vector<std::string>& files) {
+  // Compared as absolute paths without . and .., so that two spellings of one file are one file.
+  std::vector<fs::path> abs;
+  for (const auto& f : files) abs.push_back(fs::absolute(f).lexically_normal());
+  std::vector<std::string> names(files.size());
+  std::map<std::string, std::vector<std::size_t>> by_stem;
+  for (std::size_t i = 0; i < files.size(); ++i) by_stem[abs[i].stem().string()].push_back(i);
+  for (const auto& [stem, group] : by_stem) {
+    // The parent folders of each, nearest first.
+    std::vector<std::vector<std::string>> parents;
+    std::size_t depth = 0;
+    for (std::size_t i : group) {
+      std::vector<std::string> p;
+      for (fs::path d = abs[i].parent_path(); d.has_relative_path(); d = d.parent_path()) p.push_back(d.filename().string());
+      depth = std::max(depth, p.size());
+      parents.push_back(std::move(p));
+    }
+    // The fewest parents (the same number for the whole group) that tell them apart.
+    for (std::size_t k = 0; k <= depth; ++k) {
+      std::vector<std::string> cand;
+      for (const auto& p : parents) {
+        std::string name = stem;
+        for (std::size_t j = 0; j < k && j < p.size(); ++j) name = p[j] + "-" + name;
+        cand.push_back(std::move(name));
+      }
+      std::vector<std::string> sorted = cand;
+      std::sort(sorted.begin(), sorted.end());
+      if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end() || k == depth) {
+        for (std::size_t g = 0; g < group.size(); ++g) names[group[g]] = cand[g];
+        break;
+      }
+    }
+  }
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t i = 0; i < files.size(); ++i)
+    if (auto [it, fresh] = seen.emplace(names[i], i); !fresh)
+      throw config::ConfigError(files[i], {{"", abs[it->second] == abs[i]
+                                                   ? fmt::format("given twice to ibvs batch ({} and {})", files[it->second], files[i])
+                                                   : fmt::format("its result folder name {} is also that of {}; rename one",
+                                                                 names[i], files[it->second])}});
+  return names;
+}
+
+namespace {
+
 int run_batch(const BatchOptions& o) {
   const std::vector<std::string> files = expand_inputs(o.inputs);
   if (files.empty()) {
     fmt::print(stderr, "ibvs batch: no .json configs in {}\n", fmt::join(o.inputs, " "));
     return kBadInput;
   }
+  const std::vector<std::string> names = member_names(files);  // before anything runs: a clash runs nothing
   install_signal_handlers();
   struct Entry {
     std::string file, dir, kind = "-", status = "skipped", text;
     double wall = 0;
   };
   std::vector<Entry> entries;
-  std::map<std::string, int> used;  // subfolder names, made unique
   int failed = 0;
-  for (const auto& file : files) {
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string& file = files[i];
     Entry e;
     e.file = file;
-    std::string name = fs::path(file).stem().string();
-    if (int n = used[name]++; n > 0) name += fmt::format("-{}", n + 1);
-    e.dir = (fs::path(o.out) / name).string();
+    e.dir = (fs::path(o.out) / names[i]).string();
     if (stop_requested().load()) {
       entries.push_back(e);
       ++failed;
@@ -111,14 +141,21 @@ int run_batch(const BatchOptions& o) {
       mo.force = o.force;
       mo.quiet = o.quiet;
       mo.table = false;
+      mo.command_line = o.command_line;
       if (j.is_object() && j.contains("sweep")) {
         SweepOptions so;
         static_cast<McOptions&>(so) = mo;
         return run_sweep(so, &brief);
       }
       if (j.is_object() && j.contains("monte_carlo")) return run_mc(mo, &brief);
-      brief.kind = "run";
-      return run_single(file, o.sets, e.dir, o.force, brief);
+      RunOptions ro;
+      ro.config = file;
+      ro.out = e.dir;
+      ro.sets = o.sets;
+      ro.force = o.force;
+      ro.quiet = true;  // the batch prints its own table
+      ro.command_line = o.command_line;
+      return run_run(ro, &brief);
     });
     e.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     e.kind = brief.kind.empty() ? "-" : brief.kind;
@@ -140,9 +177,10 @@ int run_batch(const BatchOptions& o) {
 
 }  // namespace
 
-void setup_batch(CLI::App& app, int& exit_code) {
+void setup_batch(CLI::App& app, int& exit_code, const std::string& command_line) {
   auto o = std::make_shared<BatchOptions>();
-  CLI::App* sub = app.add_subcommand("batch", "Run several configs (run, mc or sweep, as each says) into DIR/<name>/");
+  o->command_line = command_line;
+  CLI::App* sub = app.add_subcommand("batch", "Run several configs (run, mc or sweep, as each says) into DIR/<config name>/");
   sub->add_option("configs", o->inputs, "Configs, or folders whose *.json are all run")->required();
   sub->add_option("-o,--out", o->out, "Parent folder of the results (default: results/batch)");
   sub->add_option("-s,--set", o->sets, "Override a key in every config (repeatable)");
@@ -155,6 +193,10 @@ void setup_batch(CLI::App& app, int& exit_code) {
       "  ibvs batch configs/visp-tutorial.json configs/mc/four-points-mc.json --set seed=7 --threads 2\n"
       "A config with a sweep block runs as `ibvs sweep`, one with a monte_carlo block as `ibvs mc`,\n"
       "any other as `ibvs run`. A failing config is reported and the batch goes on.\n"
+      "Each config's folder is named after its file, whatever the order of the arguments: DIR/<stem>/\n"
+      "(configs/visp-tutorial.json -> DIR/visp-tutorial); configs that share a stem get the fewest parent folders that tell\n"
+      "them apart (a/ekf.json, b/ekf.json -> DIR/a-ekf, DIR/b-ekf). A file given twice runs nothing (exit 2).\n"
+      "`ibvs show DIR` lists the members and prints each summary again.\n"
       "Exit status: 0 all done, 1 any config failed or the batch was interrupted, 2 bad command line.");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_batch(*o); }); });
 }

@@ -16,46 +16,14 @@
 #include "ibvs/sim/footprint.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
+#include "summary.hpp"
 
 namespace ibvs::app {
 
 namespace {
 
 std::string pct(double x) { return std::isfinite(x) ? fmt::format("{:.1f} %", 100 * x) : "-"; }
-std::string val(double x, const char* f = "{:.4g}") { return std::isfinite(x) ? fmt::format(fmt::runtime(f), x) : "-"; }
 
-void print_table(const Config& cfg, const experiment::StudyResult& r) {
-  using experiment::Outcome;
-  const auto& s = r.cells[0];
-  const auto [lo, hi] = s.success_interval();
-  fmt::print("{}: {} of {} trials{}, estimator {}, {} thread{}, {:.3g} s ({:.4g} trials/s)\n", cfg.name, r.done,
-             r.total, r.partial ? " (partial: interrupted)" : "", cfg.estimator_type, r.threads,
-             r.threads == 1 ? "" : "s", r.wall_s, r.wall_s > 0 ? static_cast<double>(r.done) / r.wall_s : 0.0);
-  fmt::print("  success rate  {}  (95 % Wilson interval {} .. {}, {} of {})\n", pct(s.success_rate()), pct(lo),
-             pct(hi), s.successes(), s.decided());
-  std::string counts;
-  for (Outcome o : {Outcome::converged, Outcome::max_iterations, Outcome::feature_lost, Outcome::diverged,
-                    Outcome::error, Outcome::interrupted})
-    if (s.count(o) || o != Outcome::interrupted)
-      counts += fmt::format("{}{} {}", counts.empty() ? "" : ", ", experiment::to_string(o), s.count(o));
-  fmt::print("  status        {}\n", counts);
-  fmt::print("  iterations    median {}, p90 {}  (converged trials)\n", val(experiment::quantile(s.iterations(), 0.5), "{:.4g}"),
-             val(experiment::quantile(s.iterations(), 0.9), "{:.4g}"));
-  fmt::print("  depth error   median {} %, p90 {} %  (final, mean over the points)\n",
-             val(experiment::quantile(s.depth_errors(), 0.5), "{:.3f}"),
-             val(experiment::quantile(s.depth_errors(), 0.9), "{:.3f}"));
-  for (int j = 0; j < 2; ++j)
-    fmt::print("  depth < {} %   settled in {} of {} trials, median iteration {}\n",
-               experiment::DepthMetrics::kThresholds[j], s.settle(j).size(), s.depth_errors().size(),
-               val(experiment::quantile(s.settle(j), 0.5), "{:.4g}"));
-  if (!s.nees().empty()) fmt::print("  NEES          median {}  (1 for an honest zstd)\n", val(experiment::quantile(s.nees(), 0.5)));
-  fmt::print("  true error    median {} px, p90 {} px  (final, without pixel noise)\n",
-             val(experiment::quantile(s.true_errors(), 0.5)), val(experiment::quantile(s.true_errors(), 0.9)));
-  fmt::print("  redraws       {}\n", s.redraws());
-  std::string files;
-  for (const auto& p : r.written) files += (files.empty() ? "" : ", ") + p.string();
-  fmt::print("  files         {}\n", files);
-}
 
 }  // namespace
 
@@ -84,7 +52,7 @@ int run_mc(const McOptions& o, Brief* brief) {
   cluster.finish();
   bar.finish();
 
-  if (!o.quiet && o.table) print_table(cfg, r);
+  if (!o.quiet && o.table) fmt::print("{}", format_mc_summary(cfg.name, cfg.estimator_type, r));
   if (brief) {
     brief->kind = "mc";
     brief->text = fmt::format("{} trials, success {}{}", r.done, pct(r.cells[0].success_rate()), r.partial ? ", partial" : "");
@@ -92,8 +60,9 @@ int run_mc(const McOptions& o, Brief* brief) {
   return run_exit_code("mc", r, cluster.folder());
 }
 
-void setup_mc(CLI::App& app, int& exit_code) {
+void setup_mc(CLI::App& app, int& exit_code, const std::string& command_line) {
   auto o = std::make_shared<McOptions>();
+  o->command_line = command_line;
   CLI::App* sub = app.add_subcommand("mc", "Monte Carlo trials in parallel -> DIR/trials.csv and DIR/summary.json");
   sub->add_option("config", o->config,
                   "Experiment config (JSON), with an optional monte_carlo block (not needed with --resume DIR)")

@@ -16,6 +16,7 @@
 #include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/experiment/records/summary.hpp"
+#include "version.hpp"
 
 namespace ibvs::app {
 
@@ -28,6 +29,7 @@ struct MergeOptions {
   std::string out;
   bool force = false;
   bool quiet = false;
+  std::string command_line;  // as typed, for summary.json
 };
 
 std::string command_of(const experiment::Manifest& m) { return m.kind == "sweep" ? "sweep" : "mc"; }
@@ -112,6 +114,8 @@ int run_merge(const MergeOptions& o) {
   so.out = o.out;
   so.folder = &folder;
   so.threads = 1;
+  so.ibvs_version = version();
+  so.command_line = o.command_line;
   so.engine = experiment::replay_engine(whole, all);
   so.manifest = experiment::make_manifest(base, cfgs, sweep, {});
   const experiment::StudyResult r =
@@ -126,8 +130,9 @@ int run_merge(const MergeOptions& o) {
 
 }  // namespace
 
-void setup_merge(CLI::App& app, int& exit_code) {
+void setup_merge(CLI::App& app, int& exit_code, const std::string& command_line) {
   auto o = std::make_shared<MergeOptions>();
+  o->command_line = command_line;
   CLI::App* sub = app.add_subcommand("merge", "Join the folders of --shard K/N runs into one mc or sweep result");
   sub->add_option("dirs", o->dirs, "The shard folders (each holds manifest.json and trials.csv)")
       ->required()->check(CLI::ExistingDirectory);
@@ -141,7 +146,7 @@ void setup_merge(CLI::App& app, int& exit_code) {
       "The same split as a Slurm job array: share/scripts/slurm-array.sh.\n"
       "Checks that every folder is a shard of the same config (its hash), that none is missing, duplicated,\n"
       "incomplete or edited (each trials.csv against the SHA-256 its manifest recorded); the merged files equal\n"
-      "those of the unsharded run (summary.json up to its timing fields). Folder rules: docs/results.md.\n"
+      "those of the unsharded run (summary.json up to its timing fields, ibvs_version and command_line). Folder rules: docs/results.md.\n"
       "Exit status: 0 merged; 1 a write failed; 2 nothing merged (shards that do not fit together, bad command\n"
       "line, output folder refused).");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_merge(*o); }); });

@@ -16,28 +16,15 @@
 #include "ibvs/sim/footprint.hpp"
 #include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/sim/trial.hpp"
+#include "study_commands.hpp"
 #include "summary.hpp"
 #include "validators.hpp"
+#include "version.hpp"
 #include "watch.hpp"
 
 namespace ibvs::app {
 
-namespace {
-
-struct RunOptions {
-  std::string config;
-  std::string out;
-  std::vector<std::string> sets;
-  bool force = false;
-  bool quiet = false;
-  long long trial = -1;  // --trial K: trial K of the Monte Carlo study (experiment/draw.hpp)
-  bool watch = false;     // live terminal view (watch.hpp)
-  double speed = 1;       // --watch playback, multiples of real time
-  bool no_color = false;  // summary and view without colour
-  bool allow_large = false;  // run past the trace and memory limits (sim/footprint.hpp)
-};
-
-int run_run(const RunOptions& o) {
+int run_run(const RunOptions& o, Brief* brief) {
   const Config cfg = config::load(o.config, o.sets);
   check_footprint(cfg, {.threads = 1, .traces = true, .keep_trial_stats = false}, o.config, o.allow_large);
   experiment::ResultFolder folder(default_out_dir(o.config, o.out));  // locked for the run
@@ -49,6 +36,7 @@ int run_run(const RunOptions& o) {
                                         : TrialSetup::nominal(cfg);
   io::TraceCsvWriter writer(out, ws);
   install_signal_handlers();
+  const RunOrigin origin{o.trial, version(), o.command_line, utc_now_iso8601()};
   const auto t0 = std::chrono::steady_clock::now();
   LastRowSink last(&writer);  // per-point depths of the last row, for the summary
   const TrialResult r = o.watch ? watch_trial(cfg, ws, setup, last, {color_enabled(stdout, o.no_color), o.speed})
@@ -56,19 +44,24 @@ int run_run(const RunOptions& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.commit();  // an interrupted trial (Ctrl-C, SIGTERM, SIGHUP, SIGQUIT) keeps its trace too
 
-  if (!o.quiet) {
-    RunSummary sum = make_run_summary(cfg, r, last, wall);
-    sum.files.emplace_back("trace", out.path());
-    fmt::print("{}", format_run_summary(sum, color_enabled(stdout, o.no_color)));
+  // run.json says what the trace is (status "interrupted" too), so `ibvs show` can print this summary again.
+  RunSummary sum = make_run_summary(cfg, r, last, wall);
+  sum.files.emplace_back("trace", out.path());
+  sum.files.emplace_back("record", folder / "run.json");
+  folder.write_file("run.json", run_record(cfg, sum, origin, folder.dir()).dump(2) + "\n");
+  if (!o.quiet) fmt::print("{}", format_run_summary(sum, color_enabled(stdout, o.no_color)));
+  if (brief) {
+    brief->kind = "run";
+    brief->text = fmt::format("{} after {} iterations{}", to_string(r.status), r.iterations,
+                              r.reason.empty() ? "" : " - " + r.reason);
   }
   return r.status == Status::interrupted ? kFailure : kOk;
 }
 
-}  // namespace
-
-void setup_run(CLI::App& app, int& exit_code) {
+void setup_run(CLI::App& app, int& exit_code, const std::string& command_line) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* sub = app.add_subcommand("run", "Run one trial and write DIR/trace.csv");
+  o->command_line = command_line;
+  CLI::App* sub = app.add_subcommand("run", "Run one trial and write DIR/trace.csv and DIR/run.json");
   sub->add_option("config", o->config, "Experiment config (JSON)")->required()->check(CLI::ExistingFile);
   sub->add_option("-o,--out", o->out, "Output folder (default: results/<config name>)");
   sub->add_option("-s,--set", o->sets, "Override a config key, e.g. --set control.gain=0.8 (repeatable)");
@@ -89,7 +82,9 @@ void setup_run(CLI::App& app, int& exit_code) {
       "  ibvs run configs/visp-tutorial.json --watch             # live view; --speed 4 plays 4x real time\n"
       "  NO_COLOR=1 ibvs run CONFIG                              # summary without colour (or --no-color)\n"
       "Exit status: 0 done; 1 interrupted or a write failed; 2 nothing was run (bad command line, bad config,\n"
-      "output folder refused: an earlier result without --force, or another run using it). docs/results.md.");
+      "output folder refused: an earlier result without --force, or another run using it). docs/results.md.\n"
+      "DIR/run.json records the status, errors, resolved config, seed, version and command line\n"
+      "(docs/results-files.md); `ibvs show DIR` prints the summary again.");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_run(*o); }); });
 }
 

@@ -17,6 +17,7 @@
 #include "ibvs/sim/footprint.hpp"
 #include "progress.hpp"
 #include "study_commands.hpp"
+#include "summary.hpp"
 
 namespace ibvs::app {
 
@@ -74,49 +75,7 @@ void merge_varies(json& j, const std::vector<std::string>& varies, const std::st
 }
 
 std::string pct(double x) { return std::isfinite(x) ? fmt::format("{:.1f}", 100 * x) : "-"; }
-std::string val(double x, const char* f) { return std::isfinite(x) ? fmt::format(fmt::runtime(f), x) : "-"; }
 
-void print_table(const Config& base, const std::vector<experiment::Cell>& cells, const experiment::StudyResult& r) {
-  const auto& axes = base.sweep.axes;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> head = {"cell"};
-  for (const auto& a : axes) head.push_back(a.key);
-  for (const char* h : {"type", "done", "success %", "95 % interval", "iter med", "iter p90", "depth % med", "depth % p90", "<1 % at", "true px"})
-    head.emplace_back(h);
-  rows.push_back(head);
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const auto& s = r.cells[c];
-    std::vector<std::string> row = {fmt::format("{}", c)};
-    for (const auto& v : cells[c].values) row.push_back(v.is_string() ? v.get<std::string>() : v.dump());
-    const auto [lo, hi] = s.success_interval();
-    row.push_back(cells[c].cfg.estimator_type);
-    row.push_back(fmt::format("{}/{}", s.done(), r.requested[c]));
-    row.push_back(pct(s.success_rate()));
-    row.push_back(fmt::format("{} .. {}", pct(lo), pct(hi)));
-    row.push_back(val(experiment::quantile(s.iterations(), 0.5), "{:.4g}"));
-    row.push_back(val(experiment::quantile(s.iterations(), 0.9), "{:.4g}"));
-    row.push_back(val(experiment::quantile(s.depth_errors(), 0.5), "{:.3f}"));
-    row.push_back(val(experiment::quantile(s.depth_errors(), 0.9), "{:.3f}"));
-    row.push_back(val(experiment::quantile(s.settle(1), 0.5), "{:.4g}"));  // median over the trials that settled
-    row.push_back(val(experiment::quantile(s.true_errors(), 0.5), "{:.3g}"));
-    rows.push_back(std::move(row));
-  }
-  std::vector<std::size_t> w(head.size(), 0);
-  for (const auto& row : rows)
-    for (std::size_t i = 0; i < row.size(); ++i) w[i] = std::max(w[i], std::min<std::size_t>(row[i].size(), 40));
-  fmt::print("{}: {} cells, {} of {} trials{}, {} thread{}, {:.3g} s ({:.4g} trials/s)\n", base.name, cells.size(),
-             r.done, r.total, r.partial ? " (partial: interrupted)" : "", r.threads, r.threads == 1 ? "" : "s",
-             r.wall_s, r.wall_s > 0 ? static_cast<double>(r.done) / r.wall_s : 0.0);
-  for (const auto& row : rows) {
-    std::string line = " ";
-    for (std::size_t i = 0; i < row.size(); ++i) line += fmt::format(" {:<{}}", row[i], w[i]);
-    while (!line.empty() && line.back() == ' ') line.pop_back();
-    fmt::print("{}\n", line);
-  }
-  std::string files;
-  for (const auto& p : r.written) files += (files.empty() ? "" : ", ") + p.string();
-  fmt::print("  files: {}\n", files);
-}
 
 }  // namespace
 
@@ -148,7 +107,13 @@ int run_sweep(const SweepOptions& o, Brief* brief) {
   cluster.finish();
   bar.finish();
 
-  if (!o.quiet && o.table) print_table(base, cells, r);
+  if (!o.quiet && o.table) {
+    std::vector<std::string> axes;
+    for (const auto& a : base.sweep.axes) axes.push_back(a.key);
+    std::vector<SweepCellLabel> labels;
+    for (const auto& c : cells) labels.push_back({c.values, c.cfg.estimator_type});
+    fmt::print("{}", format_sweep_summary(base.name, axes, labels, r));
+  }
   if (brief) {
     brief->kind = "sweep";
     brief->text = fmt::format("{} cells, {} trials, success {}{}", cells.size(), r.done,
@@ -158,8 +123,9 @@ int run_sweep(const SweepOptions& o, Brief* brief) {
   return run_exit_code("sweep", r, cluster.folder());
 }
 
-void setup_sweep(CLI::App& app, int& exit_code) {
+void setup_sweep(CLI::App& app, int& exit_code, const std::string& command_line) {
   auto o = std::make_shared<SweepOptions>();
+  o->command_line = command_line;
   CLI::App* sub = app.add_subcommand("sweep", "A Monte Carlo run per cell of a parameter grid -> DIR/sweep.csv");
   sub->add_option("config", o->config,
                   "Experiment config (JSON), with optional monte_carlo and sweep blocks (not needed with --resume DIR)")

@@ -8,7 +8,8 @@
 
 namespace ibvs::app {
 
-void setup_run(CLI::App& app, int& exit_code);
+/// command_line: the whole command as typed (shell words), recorded in run.json and summary.json.
+void setup_run(CLI::App& app, int& exit_code, const std::string& command_line);
 void setup_validate(CLI::App& app, int& exit_code);
 void setup_estimators(CLI::App& app, int& exit_code);
 void setup_keys(CLI::App& app, int& exit_code);
@@ -17,9 +18,10 @@ void setup_init(CLI::App& app, int& exit_code);
 /// A key table as `ibvs keys` prints it: aligned columns, or tab-separated
 /// (path, type, default, range, meaning) when tsv. prefix: "estimator." etc.
 std::string format_key_table(config::KeyTable keys, const std::string& prefix, bool tsv);
-void setup_mc(CLI::App& app, int& exit_code);
-void setup_sweep(CLI::App& app, int& exit_code);
-void setup_batch(CLI::App& app, int& exit_code);
-void setup_merge(CLI::App& app, int& exit_code);  // cmd_merge.cpp: joins --shard folders
+void setup_mc(CLI::App& app, int& exit_code, const std::string& command_line);
+void setup_sweep(CLI::App& app, int& exit_code, const std::string& command_line);
+void setup_batch(CLI::App& app, int& exit_code, const std::string& command_line);
+void setup_merge(CLI::App& app, int& exit_code, const std::string& command_line);  // cmd_merge.cpp: joins --shard folders
+void setup_show(CLI::App& app, int& exit_code);  // cmd_show.cpp: prints the summary of a result folder
 
 }  // namespace ibvs::app

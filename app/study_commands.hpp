@@ -15,6 +15,21 @@ namespace ibvs::app {
 
 class Progress;
 
+/// `ibvs run` (cmd_run.cpp).
+struct RunOptions {
+  std::string config;
+  std::string out;
+  std::vector<std::string> sets;
+  bool force = false;
+  bool quiet = false;
+  long long trial = -1;  // --trial K: trial K of the Monte Carlo study (experiment/draw.hpp)
+  bool watch = false;     // live terminal view (watch.hpp)
+  double speed = 1;       // --watch playback, multiples of real time
+  bool no_color = false;  // summary and view without colour
+  bool allow_large = false;  // run past the trace and memory limits (sim/footprint.hpp)
+  std::string command_line;  // as typed, for run.json
+};
+
 struct McOptions {
   std::string config;   // empty with --resume DIR alone: the manifest's config
   std::string out;
@@ -28,6 +43,7 @@ struct McOptions {
   bool table = true;    // print the table (batch prints its own)
   std::string shard;    // --shard K/N (cluster.hpp)
   std::string resume;   // --resume DIR (cluster.hpp)
+  std::string command_line;  // as typed, for summary.json
 };
 
 struct SweepOptions : McOptions {
@@ -40,6 +56,8 @@ struct Brief {
   std::string text;
 };
 
+/// One trial into DIR/trace.csv and DIR/run.json.
+int run_run(const RunOptions& o, Brief* brief = nullptr);
 int run_mc(const McOptions& o, Brief* brief = nullptr);
 int run_sweep(const SweepOptions& o, Brief* brief = nullptr);
 
@@ -58,6 +76,12 @@ experiment::StudyOptions study_options(const McOptions& o, Progress& bar);
 /// stderr (printed with --quiet too) when it was interrupted (naming the
 /// command that finishes it) or when every trial failed (status error).
 int run_exit_code(const std::string& what, const experiment::RunTally& r, const experiment::ResultFolder& folder);
+
+/// The folder name of each of batch's configs, independent of their order: the
+/// file's stem; configs sharing a stem are told apart by their nearest parent
+/// folders, as few as needed ("a/ekf.json", "b/ekf.json" -> "a-ekf", "b-ekf").
+/// Throws config::ConfigError for a file given twice or names that still clash.
+std::vector<std::string> member_names(const std::vector<std::string>& files);
 
 /// Splits "V1,V2,..." at the commas outside brackets, braces and quotes.
 std::vector<std::string> split_values(const std::string& text);

@@ -7,6 +7,7 @@
 #include "progress.hpp"
 #include "study_commands.hpp"
 #include "validators.hpp"
+#include "version.hpp"
 
 namespace ibvs::app {
 
@@ -27,6 +28,8 @@ experiment::StudyOptions study_options(const McOptions& o, Progress& bar) {
   so.out = default_out_dir(o.config, o.out);  // the Cluster sets the folder (prepare)
   so.force = o.force;
   so.traces = o.traces;
+  so.ibvs_version = version();
+  so.command_line = o.command_line;
   so.threads = o.threads;
   so.stop = &stop_requested();
   so.hard_stop = &hard_stop();

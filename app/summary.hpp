@@ -8,6 +8,9 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/sim/trial.hpp"
 
 namespace ibvs::app {
@@ -61,10 +64,39 @@ struct RunSummary {
   double dt = 0;
   double wall_seconds = 0;
   std::vector<double> depth_error_pct;  // per point at the last row: 100 |zhat - z| / z
+  std::vector<double> z, zhat;          // per point at the last row
   std::vector<std::pair<std::string, std::filesystem::path>> files;  // ("trace", path), ...
 };
 
 RunSummary make_run_summary(const Config& cfg, const TrialResult& r, const LastRowSink& last, double wall_seconds);
+/// The summary as `ibvs run` prints it. Up to kAllPoints points, each one's
+/// final depth error; beyond, the first and the worst kShownPoints and the count.
 std::string format_run_summary(const RunSummary& s, bool color);
+inline constexpr std::size_t kAllPoints = 16, kShownPoints = 8;
+
+/// What run.json records beyond the summary: where the run came from.
+struct RunOrigin {
+  long long trial = -1;  // --trial K, or -1
+  std::string ibvs_version, command_line, start_time;  // start_time: UTC ISO 8601
+};
+/// DIR/run.json of a run (docs/results-files.md): the summary, the resolved
+/// config, the seed and the origin; files are named relative to dir.
+nlohmann::json run_record(const Config& cfg, const RunSummary& s, const RunOrigin& origin, const std::filesystem::path& dir);
+/// The summary back from run.json, with its files under dir (what `ibvs show DIR` prints).
+/// Throws std::runtime_error naming the key that is missing or of the wrong type.
+RunSummary run_summary_from_record(const nlohmann::json& j, const std::filesystem::path& dir);
+/// Now in UTC, ISO 8601: "2026-12-18T23:14:05Z".
+std::string utc_now_iso8601();
+
+/// The table `ibvs mc` prints at the end (study_summary.cpp).
+std::string format_mc_summary(const std::string& name, const std::string& estimator, const experiment::StudyResult& r);
+/// What the sweep table shows of a cell besides its statistics.
+struct SweepCellLabel {
+  std::vector<nlohmann::json> values;  // one per axis
+  std::string estimator;
+};
+/// The table `ibvs sweep` prints at the end; axes: their keys.
+std::string format_sweep_summary(const std::string& name, const std::vector<std::string>& axes,
+                                 const std::vector<SweepCellLabel>& cells, const experiment::StudyResult& r);
 
 }  // namespace ibvs::app

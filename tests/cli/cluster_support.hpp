@@ -15,10 +15,12 @@ namespace ibvs::test::cluster {
 /// Runs a shell command line (stderr merged, stdin closed).
 inline RunResult run_shell_closed(const std::string& cmd) { return run_shell(cmd + " </dev/null"); }
 
-/// summary.json without what differs between any two runs: how long they took and on how many threads.
+/// summary.json without what differs between any two runs: how long they took, on how many threads,
+/// and the command that made them (a resume or a merge is another command line; its version is
+/// recorded too, as any two builds may differ there).
 inline nlohmann::json summary_without_timing(const std::filesystem::path& dir) {
   nlohmann::json j = nlohmann::json::parse(read_file(dir / "summary.json"));
-  for (const char* k : {"wall_time_s", "trials_per_second", "threads"}) j.erase(k);
+  for (const char* k : {"wall_time_s", "trials_per_second", "threads", "command_line", "ibvs_version"}) j.erase(k);
   return j;
 }
 

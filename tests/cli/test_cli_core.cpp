@@ -29,8 +29,9 @@ TEST_CASE("run writes a trace and a summary, exit 0", "[cli]") {
   CHECK(rows[0][16 + 5 * 4 + 2] == "null_velocity_norm");
   CHECK(rows[1][16 + 5 * 4 + 2] == "0");  // the classic law has no null space
   CHECK(rows.back()[0] == "191");
-  // No temporary file is left behind.
-  for (const auto& e : fs::directory_iterator(dir / "out")) CHECK(e.path().filename() == "trace.csv");
+  // No temporary file is left behind: the trace and its record only.
+  for (const auto& e : fs::directory_iterator(dir / "out"))
+    CHECK((e.path().filename() == "trace.csv" || e.path().filename() == "run.json"));
 }
 
 TEST_CASE("an existing trace is kept unless --force", "[cli]") {

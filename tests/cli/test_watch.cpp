@@ -99,7 +99,9 @@ TEST_CASE("watch (--watch) on a terminal draws frames, pauses, steps and quits o
   CHECK(read_file(dir / "rc") == "1\n");
   CHECK(read_file(dir / "stty.after") == read_file(dir / "stty.before"));  // terminal mode restored
   CHECK_THAT(tmux.screen(), Catch::Contains("interrupted after"));
-  for (const auto& e : fs::directory_iterator(dir / "w")) CHECK(e.path().filename() == "trace.csv");
+  for (const auto& e : fs::directory_iterator(dir / "w"))  // the results, no temporary
+    CHECK((e.path().filename() == "trace.csv" || e.path().filename() == "run.json"));
+  CHECK_THAT(read_file(dir / "w" / "run.json"), Catch::Contains("\"status\": \"interrupted\""));
 
   const std::string watched = read_file(dir / "w" / "trace.csv");
   const auto rows = ibvs::test::parse_csv(watched);

@@ -93,8 +93,10 @@ StudyResult run_cells(const std::vector<const Config*>& cfgs, StudyOptions o, Re
   return res;
 }
 
-json run_info(const Config& c, const StudyResult& r, const char* kind) {
+json run_info(const Config& c, const StudyResult& r, const char* kind, const StudyOptions& o) {
   return {{"kind", kind},
+          {"ibvs_version", o.ibvs_version},
+          {"command_line", o.command_line},
           {"name", c.name},
           {"config", c.file},
           {"config_hash", io::config_hash(c.resolved)},
@@ -123,7 +125,7 @@ void write_committed(const ResultFolder& folder, const std::function<void()>& wr
 StudyResult run_monte_carlo(const Config& c, const StudyOptions& o) {
   Folder folder(o);
   StudyResult r = run_cells({&c}, o, *folder.f, o.manifest ? *o.manifest : make_manifest(c, {&c}, false, {}));
-  json j = run_info(c, r, "monte_carlo");
+  json j = run_info(c, r, "monte_carlo", o);
   j["estimator"] = c.estimator_type;
   j.update(io::cell_summary_json(r.cells[0], r.requested[0]));
   write_json(*folder.f, "summary.json", j, r);
@@ -139,7 +141,7 @@ StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const 
   const auto& axes = base.sweep.axes;
   std::string csv = io::sweep_header(axes);
   io::CsvRow row;
-  json j = run_info(base, r, "sweep");
+  json j = run_info(base, r, "sweep", o);
   j["trials_requested"] = r.total;
   j["trials_done"] = r.done;
   j["axes"] = json::array();

@@ -27,7 +27,7 @@ std::string& command_name_storage() {
   return name;
 }
 
-constexpr const char* kResults[] = {"trials.csv", "summary.json", "sweep.csv", kManifestName, "trace.csv"};
+constexpr const char* kResults[] = {"trials.csv", "summary.json", "sweep.csv", kManifestName, "trace.csv", "run.json"};
 
 bool starts_with_any_temp(const std::string& name) {
   for (const char* r : kResults)

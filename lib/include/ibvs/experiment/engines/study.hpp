@@ -37,6 +37,9 @@ struct StudyOptions : RunOptions {
   /// Written to DIR/manifest.json before the first trial, and again with the
   /// digest of the rows once trials.csv is committed. Empty: make_manifest of the run.
   std::optional<Manifest> manifest;
+  /// Recorded in summary.json as "ibvs_version" and "command_line" (the only
+  /// fields, with the timing ones, in which a resumed or merged summary differs).
+  std::string ibvs_version, command_line;
 };
 
 struct StudyResult : RunTally {
