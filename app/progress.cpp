@@ -1,5 +1,6 @@
 #include "progress.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 #include <fmt/format.h>
@@ -14,14 +15,19 @@ Progress::Progress(std::uint64_t total, bool enabled, std::string label)
 
 std::string Progress::format(std::uint64_t done, std::uint64_t total, std::uint64_t successes, double elapsed) {
   const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;
-  std::string eta = "--";
-  if (rate > 0 && done < total) {
-    const double s = static_cast<double>(total - done) / rate;
-    eta = s < 120 ? fmt::format("{:.0f} s", s) : s < 7200 ? fmt::format("{:.0f} min", s / 60) : fmt::format("{:.1f} h", s / 3600);
-  } else if (done >= total) {
+  std::string eta = "--";  // nothing done yet: no rate to tell
+  if (done >= total) {
     eta = "0 s";
+  } else if (rate > 0) {
+    const double s = static_cast<double>(total - done) / rate;
+    const auto whole = static_cast<long long>(std::llround(s));
+    eta = s < 120    ? fmt::format("{} s", whole)
+          : s < 7200 ? fmt::format("{} min {:02} s", whole / 60, whole % 60)
+                     : fmt::format("{:.1f} h", s / 3600);
   }
-  return fmt::format("{}/{} trials  {:.0f}/s  ETA {}  converged {} ({:.1f} %)", done, total, rate, eta, successes,
+  // Slow trials (a sweep of long ones) still show a rate: three digits below 100/s.
+  const std::string r = rate >= 100 ? fmt::format("{:.0f}", rate) : fmt::format("{:.3g}", rate);
+  return fmt::format("{}/{} trials  {}/s  ETA {}  converged {} ({:.1f} %)", done, total, r, eta, successes,
                      done ? 100.0 * static_cast<double>(successes) / static_cast<double>(done) : 0.0);
 }
 

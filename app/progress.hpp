@@ -20,7 +20,10 @@ class Progress {
   /// Clears the line (once).
   void finish();
 
-  /// The text of the line, for tests: "1200/10000 trials  850/s  ETA 10 s  converged 1100 (91.7 %)".
+  /// The text of the line (a pure function, tested in tests/unit/test_progress.cpp):
+  /// "1200/10000 trials  600/s  ETA 15 s  converged 1100 (91.7 %)"; the rate to three
+  /// digits below 100/s; the ETA (remaining / rate) in s, then "M min SS s", then hours;
+  /// "--" before the first trial.
   static std::string format(std::uint64_t done, std::uint64_t total, std::uint64_t successes, double elapsed_s);
 
  private:

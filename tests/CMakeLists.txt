@@ -8,7 +8,9 @@ file(GLOB IBVS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*
 add_library(ibvs_catch_main OBJECT catch_main.cpp)
 target_link_libraries(ibvs_catch_main PUBLIC Catch2::Catch2)
 
-add_executable(ibvs_tests ${IBVS_TEST_SOURCES} $<TARGET_OBJECTS:ibvs_catch_main>)
+# app/progress.cpp holds a pure formatting function the unit tests check
+# (tests/unit/test_progress.cpp); it needs nothing of the app but fmt.
+add_executable(ibvs_tests ${IBVS_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/app/progress.cpp $<TARGET_OBJECTS:ibvs_catch_main>)
 target_link_libraries(ibvs_tests PRIVATE ibvs_lib Catch2::Catch2)
 target_include_directories(ibvs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ibvs_tests PRIVATE
