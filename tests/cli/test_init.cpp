@@ -1,11 +1,13 @@
-// `ibvs init`: every shipped preset is written with its comments, validates
-// as written and runs; existing files are kept unless --force.
+// `ibvs init`: every shipped preset is written as plain JSON explained by
+// "$comment" keys, validates as written and runs; existing files are kept unless --force.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
 
@@ -56,7 +58,16 @@ TEST_CASE("every preset written by init validates and runs", "[init]") {
       const auto w = run_ibvs("init --preset " + name + " " + q(file));
       REQUIRE(w.status == 0);
       const std::string text = read_file(file);
-      CHECK_THAT(text, Catch::StartsWith("// ibvs preset \"" + name + "\""));  // commented, says what it is
+      // Plain JSON: nlohmann's strict parser (no comments) and Python's json module read it.
+      nlohmann::json j;
+      REQUIRE_NOTHROW(j = nlohmann::json::parse(text, nullptr, true, false));
+      const auto py = ibvs::test::run_shell("/usr/bin/python3 -c 'import json,sys; json.load(open(sys.argv[1]))' " + q(file));
+      INFO(py.out);
+      CHECK(py.status == 0);
+      CHECK(text.find("//") == std::string::npos);
+      // It says what it is, in its top-level "$comment".
+      REQUIRE(j["$comment"].is_array());
+      CHECK_THAT(j["$comment"][0].get<std::string>(), Catch::StartsWith("ibvs preset \"" + name + "\""));
       // `init -` prints the same text.
       CHECK(run_ibvs("init --preset " + name + " -").out == text);
 
@@ -106,7 +117,7 @@ TEST_CASE("init refuses to overwrite a file without --force", "[init]") {
 
   r = run_ibvs("init --force --preset visp-tutorial " + q(file));
   CHECK(r.status == 0);
-  CHECK_THAT(read_file(file), Catch::StartsWith("// ibvs preset \"visp-tutorial\""));
+  CHECK_THAT(read_file(file), Catch::Contains("\"ibvs preset \\\"visp-tutorial\\\""));
 }
 
 TEST_CASE("init names what it expected on a bad preset or a missing file", "[init]") {
