@@ -25,7 +25,7 @@ std::string describe_cell(const std::vector<SweepAxis>& axes, const std::vector<
   return s;
 }
 
-std::vector<Cell> expand_sweep(const Config& base) {
+std::vector<Cell> expand_sweep(const Config& base, std::size_t max_failing) {
   const auto& axes = base.sweep.axes;
   json plain = base.resolved;
   plain.erase("sweep");
@@ -34,6 +34,7 @@ std::vector<Cell> expand_sweep(const Config& base) {
   std::vector<Cell> cells;
   cells.reserve(n);
   std::vector<config::Diagnostic> problems;
+  std::size_t failing = 0;
   for (std::size_t c = 0; c < n; ++c) {
     std::vector<json> values(axes.size());
     std::size_t rest = c;
@@ -47,10 +48,13 @@ std::vector<Cell> expand_sweep(const Config& base) {
         config::apply_override(j, axes[a].key + "=" + values[a].dump(), base.file);
       cells.push_back({config::parse(j, base.file), std::move(values)});
     } catch (const config::ConfigError& e) {
+      if (++failing > max_failing) continue;
       const std::string where = fmt::format("sweep cell {} ({})", c, describe_cell(axes, values));
       for (const auto& d : e.items()) problems.push_back({d.path, where + ": " + d.message});
     }
   }
+  if (failing > max_failing)
+    problems.push_back({"/sweep", fmt::format("and {} more of the {} sweep cells are not valid configs", failing - max_failing, n)});
   if (!problems.empty()) throw config::ConfigError(base.file, std::move(problems));
   return cells;
 }

@@ -26,8 +26,10 @@ struct Cell {
 
 /// The cells of base's sweep, the first axis varying slowest: base's resolved
 /// JSON without /sweep, each axis applied as --set KEY=VALUE, then parsed.
-/// Throws ConfigError naming the cell when a combination is not a valid config.
-std::vector<Cell> expand_sweep(const Config& base);
+/// Throws ConfigError naming the cell when a combination is not a valid config:
+/// every problem of the first max_failing failing cells (in cell order), then
+/// one line counting the other failing cells.
+std::vector<Cell> expand_sweep(const Config& base, std::size_t max_failing = SIZE_MAX);
 /// "noise.pixel_sigma=0.5, estimator.type=gpf"
 std::string describe_cell(const std::vector<SweepAxis>& axes, const std::vector<nlohmann::json>& values);
 
