@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,20 +55,8 @@ std::string summary_kind(const fs::path& dir) {
   }
 }
 
-Kind kind_of(const fs::path& dir);
-
-std::vector<fs::path> batch_members(const fs::path& dir) {
-  std::vector<fs::path> members;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_directory(ec) && e.path().filename() != "traces" && kind_of(e.path()) != Kind::none &&
-        kind_of(e.path()) != Kind::batch)
-      members.push_back(e.path());
-  std::sort(members.begin(), members.end());
-  return members;
-}
-
-Kind kind_of(const fs::path& dir) {
+/// The kind of a folder from its own files (never batch: no subfolder is read).
+Kind leaf_kind(const fs::path& dir) {
   std::error_code ec;
   if (fs::is_regular_file(dir / "run.json", ec)) return Kind::run;
   if (fs::is_regular_file(dir / "summary.json", ec)) {
@@ -78,8 +67,24 @@ Kind kind_of(const fs::path& dir) {
   if (fs::is_regular_file(dir / experiment::kManifestName, ec) && fs::is_regular_file(dir / "trials.csv", ec))
     return Kind::shard;
   if (fs::is_regular_file(dir / "trace.csv", ec)) return Kind::trace_only;
-  if (!batch_members(dir).empty()) return Kind::batch;
   return Kind::none;
+}
+
+/// The subfolders that are results of their own (one level down only, so a
+/// folder such as $HOME is not walked).
+std::vector<fs::path> batch_members(const fs::path& dir) {
+  std::vector<fs::path> members;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory(ec) && leaf_kind(e.path()) != Kind::none) members.push_back(e.path());
+  std::sort(members.begin(), members.end());
+  return members;
+}
+
+Kind kind_of(const fs::path& dir) {
+  const Kind k = leaf_kind(dir);
+  if (k != Kind::none) return k;
+  return batch_members(dir).empty() ? Kind::none : Kind::batch;
 }
 
 /// The statistics of DIR/trials.csv, cell by cell (as the run tallied them).
@@ -166,10 +171,11 @@ std::string show_trace_only(const fs::path& dir, bool color) {
     return f;
   };
   const auto names = split(header), values = split(last);
+  std::map<std::string, std::size_t> column;  // a cloud's trace has 5 columns per point: no linear search
+  for (std::size_t i = 0; i < names.size(); ++i) column.emplace(names[i], i);
   auto field = [&](const std::string& name) -> std::string {
-    const auto it = std::find(names.begin(), names.end(), name);
-    const auto i = static_cast<std::size_t>(it - names.begin());
-    return it == names.end() || i >= values.size() ? "-" : values[i];
+    const auto it = column.find(name);
+    return it == column.end() || it->second >= values.size() ? "-" : values[it->second];
   };
   SummaryText t(color);
   t.headline(dir.string(), "unknown", "(no run.json: a run of an older ibvs; what the last row of trace.csv gives)");
@@ -259,7 +265,7 @@ int run_show(const ShowOptions& o) {
     const auto members = batch_members(dir);
     if (o.json) {
       json all = json::object();
-      for (const auto& m : members) all[m.filename().string()] = record_of(m, kind_of(m));
+      for (const auto& m : members) all[m.filename().string()] = record_of(m, leaf_kind(m));
       fmt::print("{}\n", all.dump(2));
       return kOk;
     }
@@ -267,8 +273,8 @@ int run_show(const ShowOptions& o) {
     for (const auto& m : members) w = std::max(w, m.filename().string().size());
     fmt::print("{}: batch of {} results\n", dir.string(), members.size());
     for (const auto& m : members)
-      fmt::print("  {:<{}}  {:<16}  {}\n", m.filename().string(), w, kind_name(kind_of(m)), member_status(m, kind_of(m)));
-    for (const auto& m : members) fmt::print("\n== {}\n{}", m.string(), show_one(m, kind_of(m), color));
+      fmt::print("  {:<{}}  {:<16}  {}\n", m.filename().string(), w, kind_name(leaf_kind(m)), member_status(m, leaf_kind(m)));
+    for (const auto& m : members) fmt::print("\n== {}\n{}", m.string(), show_one(m, leaf_kind(m), color));
     return kOk;
   } catch (const json::exception& e) {
     throw io::OutputError(fmt::format("{}: a record lacks what ibvs writes ({})", dir.string(), e.what()));

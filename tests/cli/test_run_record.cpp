@@ -30,8 +30,17 @@ std::map<std::string, std::string> last_row(const fs::path& trace) {
 TEST_CASE("version: --version names the project version and the commit", "[run_record]") {
   const RunResult r = run_ibvs("--version");
   REQUIRE(r.status == 0);
-  // 0.1.0, or 0.1.0+g<hash>[-dirty] when built from a git checkout (the tests are).
-  CHECK(std::regex_search(r.out, std::regex(R"(^\d+\.\d+\.\d+\+g[0-9a-f]{7,}(-dirty)?\n$)")));
+  std::smatch m;
+  // 0.1.0+g<hash>[-dirty] when built from a git checkout, 0.1.0 alone without git.
+  REQUIRE(std::regex_match(r.out, m, std::regex(R"(\d+\.\d+\.\d+(\+g([0-9a-f]{7,})(-dirty)?)?\n)")));
+  const RunResult head = run_shell("git -C " + q(source_path("")) + " rev-parse HEAD");
+  if (head.status != 0) {
+    CHECK(!m[1].matched);  // no repository: the project version alone
+    return;
+  }
+  // The commit the build was configured at (a commit reconfigures): the source tree's HEAD.
+  REQUIRE(m[1].matched);
+  CHECK(head.out.rfind(m[2].str(), 0) == 0);
 }
 
 TEST_CASE("run: run.json records the result, the config and where the run came from", "[run_record]") {
