@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "version.hpp"
 
 namespace ibvs::app {
 
@@ -59,7 +60,7 @@ std::string man_page(const CLI::App& app) {
       "the depth estimator and noise. \\fBibvs keys\\fR lists every key; \\fBibvs SUBCOMMAND \\-\\-help\\fR\n"
       "prints what follows for one subcommand.\n"
       ".SH SUBCOMMANDS\n",
-      IBVS_VERSION, roff(app.get_description()));
+      version(), roff(app.get_description()));
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App* a) { return !a->get_group().empty(); }))
     s += section_of(*sub);
   s += ".SH EXIT STATUS\n"

@@ -25,7 +25,7 @@ std::string describe_cell(const std::vector<SweepAxis>& axes, const std::vector<
   return s;
 }
 
-std::vector<Cell> expand_sweep(const Config& base) {
+std::vector<Cell> expand_sweep(const Config& base, std::size_t max_failing) {
   const auto& axes = base.sweep.axes;
   json plain = base.resolved;
   plain.erase("sweep");
@@ -34,6 +34,7 @@ std::vector<Cell> expand_sweep(const Config& base) {
   std::vector<Cell> cells;
   cells.reserve(n);
   std::vector<config::Diagnostic> problems;
+  std::size_t failing = 0;
   for (std::size_t c = 0; c < n; ++c) {
     std::vector<json> values(axes.size());
     std::size_t rest = c;
@@ -47,10 +48,13 @@ std::vector<Cell> expand_sweep(const Config& base) {
         config::apply_override(j, axes[a].key + "=" + values[a].dump(), base.file);
       cells.push_back({config::parse(j, base.file), std::move(values)});
     } catch (const config::ConfigError& e) {
+      if (++failing > max_failing) continue;
       const std::string where = fmt::format("sweep cell {} ({})", c, describe_cell(axes, values));
       for (const auto& d : e.items()) problems.push_back({d.path, where + ": " + d.message});
     }
   }
+  if (failing > max_failing)
+    problems.push_back({"/sweep", fmt::format("and {} more of the {} sweep cells are not valid configs", failing - max_failing, n)});
   if (!problems.empty()) throw config::ConfigError(base.file, std::move(problems));
   return cells;
 }
@@ -93,8 +97,10 @@ StudyResult run_cells(const std::vector<const Config*>& cfgs, StudyOptions o, Re
   return res;
 }
 
-json run_info(const Config& c, const StudyResult& r, const char* kind) {
+json run_info(const Config& c, const StudyResult& r, const char* kind, const StudyOptions& o) {
   return {{"kind", kind},
+          {"ibvs_version", o.ibvs_version},
+          {"command_line", o.command_line},
           {"name", c.name},
           {"config", c.file},
           {"config_hash", io::config_hash(c.resolved)},
@@ -123,7 +129,7 @@ void write_committed(const ResultFolder& folder, const std::function<void()>& wr
 StudyResult run_monte_carlo(const Config& c, const StudyOptions& o) {
   Folder folder(o);
   StudyResult r = run_cells({&c}, o, *folder.f, o.manifest ? *o.manifest : make_manifest(c, {&c}, false, {}));
-  json j = run_info(c, r, "monte_carlo");
+  json j = run_info(c, r, "monte_carlo", o);
   j["estimator"] = c.estimator_type;
   j.update(io::cell_summary_json(r.cells[0], r.requested[0]));
   write_json(*folder.f, "summary.json", j, r);
@@ -139,7 +145,7 @@ StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const 
   const auto& axes = base.sweep.axes;
   std::string csv = io::sweep_header(axes);
   io::CsvRow row;
-  json j = run_info(base, r, "sweep");
+  json j = run_info(base, r, "sweep", o);
   j["trials_requested"] = r.total;
   j["trials_done"] = r.done;
   j["axes"] = json::array();

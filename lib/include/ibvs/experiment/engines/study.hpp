@@ -26,8 +26,10 @@ struct Cell {
 
 /// The cells of base's sweep, the first axis varying slowest: base's resolved
 /// JSON without /sweep, each axis applied as --set KEY=VALUE, then parsed.
-/// Throws ConfigError naming the cell when a combination is not a valid config.
-std::vector<Cell> expand_sweep(const Config& base);
+/// Throws ConfigError naming the cell when a combination is not a valid config:
+/// every problem of the first max_failing failing cells (in cell order), then
+/// one line counting the other failing cells.
+std::vector<Cell> expand_sweep(const Config& base, std::size_t max_failing = SIZE_MAX);
 /// "noise.pixel_sigma=0.5, estimator.type=gpf"
 std::string describe_cell(const std::vector<SweepAxis>& axes, const std::vector<nlohmann::json>& values);
 
@@ -37,6 +39,9 @@ struct StudyOptions : RunOptions {
   /// Written to DIR/manifest.json before the first trial, and again with the
   /// digest of the rows once trials.csv is committed. Empty: make_manifest of the run.
   std::optional<Manifest> manifest;
+  /// Recorded in summary.json as "ibvs_version" and "command_line" (the only
+  /// fields, with the timing ones, in which a resumed or merged summary differs).
+  std::string ibvs_version, command_line;
 };
 
 struct StudyResult : RunTally {
