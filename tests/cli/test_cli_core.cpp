@@ -22,12 +22,15 @@ TEST_CASE("run writes a trace and a summary, exit 0", "[cli]") {
   const auto rows = ibvs::test::parse_csv(ibvs::test::read_file(dir / "out" / "trace.csv"));
   REQUIRE(rows.size() == 193);  // header + iterations 0..191
   CHECK(rows[0][0] == "iteration");
-  // the spec's columns, then true_error_norm_px and the active-estimation pair
-  CHECK(rows[0].size() == 16 + 5 * 4 + 3);
+  // the spec's columns, then true_error_norm_px, the active-estimation pair and
+  // (after the estimator's columns: none for "true") cond_L
+  CHECK(rows[0].size() == 16 + 5 * 4 + 4);
   CHECK(rows[0][16 + 5 * 4] == "true_error_norm_px");
   CHECK(rows[0][16 + 5 * 4 + 1] == "excitation");
   CHECK(rows[0][16 + 5 * 4 + 2] == "null_velocity_norm");
   CHECK(rows[1][16 + 5 * 4 + 2] == "0");  // the classic law has no null space
+  CHECK(rows[0].back() == "cond_L");
+  CHECK(std::stod(rows[1].back()) > 1);
   CHECK(rows.back()[0] == "191");
   // No temporary file is left behind.
   for (const auto& e : fs::directory_iterator(dir / "out")) CHECK(e.path().filename() == "trace.csv");

@@ -14,6 +14,7 @@ std::vector<std::string> trace_columns(Eigen::Index n, const DepthEstimator& est
   c.emplace_back("null_velocity_norm");  // |z|, the active (null-space) part of v
   for (std::string_view x : est.extra_columns())
     for (Eigen::Index i = 0; i < n; ++i) c.push_back(fmt::format("{}_{}", x, i));
+  c.emplace_back("cond_L");  // cond_2 of L_hat; last, so the estimator's columns keep their places
   return c;
 }
 
@@ -30,6 +31,7 @@ void format_trace_row(const Trial& t, CsvRow& row) {
   row << t.true_error_norm_px() << t.excitation() << t.null_velocity_norm();
   for (Eigen::Index j = 0; j < w.extras.rows(); ++j)
     for (Eigen::Index i = 0; i < w.n; ++i) row << w.extras(j, i);
+  row << t.interaction_condition();
 }
 
 TraceCsvWriter::TraceCsvWriter(AtomicFile& out, const Workspace& ws) : out_(out) {

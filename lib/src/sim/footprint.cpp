@@ -22,8 +22,9 @@ constexpr std::uint64_t kDouble = sizeof(double);
 constexpr std::uint64_t kDoublesPerPoint = 128;
 /// A double's longest shortest-round-trip form ("-2.2250738585072014e-308") and its comma.
 constexpr std::uint64_t kFieldBytes = 25;
-/// Trace columns besides the per-point ones (iteration, time, errors, v, t, theta-u).
-constexpr std::uint64_t kFixedColumns = 16;
+/// Trace columns besides the per-point ones (the spec's 16: iteration, time, errors,
+/// v, t, theta-u; then true_error_norm_px, excitation, null_velocity_norm, cond_L).
+constexpr std::uint64_t kFixedColumns = 20;
 constexpr std::uint64_t kPerPointColumns = 5;  // u, v, z, zhat, zstd
 /// Per-point estimator state allowed for when an estimator declares none (a 3-vector
 /// mean and 3x3 covariance and a few scalars).

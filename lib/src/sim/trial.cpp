@@ -1,6 +1,7 @@
 #include "ibvs/sim/trial.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -114,6 +115,7 @@ Status Trial::step(TraceSink* sink) {
       break;
     case Interaction::desired: break;
   }
+  L_used_ = L_hat;
   if (k_ == 0) e0_ = e_norm_;
   if (cfg_.control.law == ControlLaw::large_projection) {
     gain_ = large_projection(*L_hat);
@@ -186,6 +188,10 @@ double Trial::large_projection(const MatX6& L_hat) {
     null_norm_ = saturate(v_, p.max_translation_velocity, p.max_rotation_velocity) * z.norm();
   }
   return lambda;
+}
+
+double Trial::interaction_condition() const {
+  return L_used_ ? condition_number(*L_used_) : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::pair<double, double> Trial::depth_error_pct() const {

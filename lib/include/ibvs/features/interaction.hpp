@@ -18,6 +18,13 @@ inline Mat26 interaction_matrix(double x, double y, double Z) {
 /// L must already have 2N rows; nothing is allocated.
 void stack_interaction(const VecX& s, const VecX& Z, MatX6& L);
 
+/// 2-norm condition number sigma_max / sigma_min of a 2N x 6 matrix, as the
+/// square root of the eigenvalue ratio of the 6x6 L^T L (fixed size: nothing is
+/// allocated). Infinite when L is numerically rank-deficient (lambda_min <= 0).
+/// Squaring resolves sigma_min only down to about 1e-8 sigma_max: values above
+/// ~1e6 (where pinv starts truncating) are indicative, not exact.
+double condition_number(const MatX6& L);
+
 /// Normalized features of camera-frame points: s = (x0, y0, ...), Z = depths.
 void project(const Points3& X_c, VecX& s, VecX& Z);
 

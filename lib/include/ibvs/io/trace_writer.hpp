@@ -1,5 +1,6 @@
 #pragma once
-// trace.csv: the spec's columns, true_error_norm_px, then the estimator's extra per-point columns.
+// trace.csv: the spec's columns, true_error_norm_px, excitation, null_velocity_norm,
+// the estimator's extra per-point columns, then cond_L.
 #include <string>
 #include <vector>
 

@@ -91,6 +91,10 @@ class Trial {
   /// control/active_estimation.hpp); |z| the null-space (active) part of v.
   double excitation() const { return excitation_; }
   double null_velocity_norm() const { return null_norm_; }
+  /// cond_2 of the interaction matrix the control law used at this iteration
+  /// (L, L* or their mean, by control.interaction); NaN before the first one.
+  /// Computed on demand (a 6x6 eigenvalue problem), so only traces pay for it.
+  double interaction_condition() const;
   const Twist& velocity() const { return v_; }
   const SE3& cMo() const { return cMo_; }
   const Config& config() const { return cfg_; }
@@ -127,6 +131,7 @@ class Trial {
   int rows_ = 0;
   double e_norm_ = 0, e_norm_px_ = 0, e_true_px_ = 0, e0_ = 0, gain_ = 0, path_ = 0;
   double excitation_ = 0, null_norm_ = 0;
+  const MatX6* L_used_ = nullptr;     // the workspace matrix the law read at this iteration
   Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
   RowSummary last_;
   Status status_ = Status::running;
