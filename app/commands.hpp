@@ -21,5 +21,6 @@ void setup_mc(CLI::App& app, int& exit_code);
 void setup_sweep(CLI::App& app, int& exit_code);
 void setup_batch(CLI::App& app, int& exit_code);
 void setup_merge(CLI::App& app, int& exit_code);  // cmd_merge.cpp: joins --shard folders
+void setup_plot(CLI::App& app, int& exit_code);   // cmd_plot.cpp: runs share/plot/ibvs_plot.py
 
 }  // namespace ibvs::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   ibvs::app::setup_sweep(app, exit_code);
   ibvs::app::setup_batch(app, exit_code);
   ibvs::app::setup_merge(app, exit_code);
+  ibvs::app::setup_plot(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -42,3 +42,12 @@ add_test(NAME layers.no_include_cycles
 add_test(NAME layers.no_include_cycles_in_experiment
          COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/include_graph.py --split experiment
                  ${PROJECT_SOURCE_DIR})
+
+# `ibvs plot` on a real run, mc, sweep and batch: the figures it writes, its exit
+# codes, and the gnuplot scripts' (tests/plot/check_plot.py). Skipped when
+# Debian's python3-matplotlib is missing.
+add_test(NAME plot.figures_of_every_kind
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot/check_plot.py $<TARGET_FILE:ibvs>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot.figures_of_every_kind PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "OMP_NUM_THREADS=2"
+                     TIMEOUT 600)

@@ -47,7 +47,11 @@ _ibvs() {
       COMPREPLY=($(compgen -d -- "$cur"))
       return 0
       ;;
-    --speed | --trials | --threads | --trial | -n | -t)
+    --speed | --trials | --threads | --trial | -n | -t | --x)
+      return 0
+      ;;
+    --format)
+      COMPREPLY=($(compgen -W "png pdf svg" -- "$cur"))
       return 0
       ;;
   esac
@@ -60,6 +64,11 @@ _ibvs() {
       COMPREPLY=($(compgen -W "$("$cmd" estimators --names 2>/dev/null)" -- "$cur"))
       ;;
     keys) ;;
+    plot)
+      # A result folder.
+      compopt -o filenames 2>/dev/null
+      COMPREPLY=($(compgen -d -- "$cur"))
+      ;;
     *)
       # Config files (and folders to descend into).
       compopt -o filenames 2>/dev/null

@@ -2,8 +2,10 @@
 # estimator type, from an `ibvs sweep` folder:
 #   gnuplot -e "dir='results/estimator-sweep'; param='monte_carlo.initial_rotation_sigma_deg'" share/plot/sweep.gp
 # writes DIR/success_rate_gnuplot.png. Optional: types='true desired gpf' (the lines drawn).
-if (!exists("dir")) { print "usage: gnuplot -e \"dir='DIR'; param='SWEPT.KEY'\" sweep.gp"; exit }
-if (!exists("param")) { print "sweep.gp: give param='SWEPT.KEY' (a column of DIR/sweep.csv)"; exit }
+# Exits non-zero with a message when dir or param is not given or DIR holds no sweep.csv.
+if (!exists("dir")) { exit error "usage: gnuplot -e \"dir='DIR'; param='SWEPT.KEY'\" sweep.gp" }
+if (!exists("param")) { exit error "sweep.gp: give param='SWEPT.KEY' (a column of " . dir . "/sweep.csv)" }
+if (system("test -r '" . dir . "/sweep.csv' && echo yes") ne "yes") { exit error "sweep.gp: " . dir . "/sweep.csv not found (dir must be a folder of ibvs sweep)" }
 if (!exists("types")) { types = "true desired constant noisy gpf ekf" }
 # sweep.csv quotes JSON values that hold commas, which gnuplot's CSV reading
 # splits: read it through Python's csv module as tab-separated text instead.

@@ -1,0 +1,146 @@
+// ibvs plot DIR: the figures of a result folder (run, mc, sweep or a batch of
+// them), drawn by share/plot/ibvs_plot.py with matplotlib. This file only finds
+// python3 and the script and hands over; what is drawn is the script's (docs/plotting.md).
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "common.hpp"
+
+extern char** environ;
+
+namespace ibvs::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PlotOptions {
+  std::string dir;
+  std::string format = "png";
+  std::string out;  // default: DIR/figures (the script's default)
+  std::string x;    // sweep axis on the x axis (default: the script picks)
+};
+
+bool is_executable(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
+}
+
+/// $IBVS_PYTHON, else Debian's /usr/bin/python3 (where python3-matplotlib
+/// installs), else the first python3 on PATH; empty when there is none.
+fs::path find_python() {
+  if (const char* env = std::getenv("IBVS_PYTHON"); env && *env) return env;
+  if (is_executable("/usr/bin/python3")) return "/usr/bin/python3";
+  const char* path = std::getenv("PATH");
+  std::string_view rest = path ? path : "";
+  while (!rest.empty()) {
+    const auto colon = rest.find(':');
+    const std::string_view entry = rest.substr(0, colon);
+    if (!entry.empty() && is_executable(fs::path(entry) / "python3")) return fs::path(entry) / "python3";
+    rest = colon == std::string_view::npos ? std::string_view() : rest.substr(colon + 1);
+  }
+  return {};
+}
+
+/// The script in the source tree this binary was built from (a build tree),
+/// else where `cmake --install` puts share/: PREFIX/share/ibvs/plot beside PREFIX/bin.
+std::vector<fs::path> script_candidates() {
+  std::vector<fs::path> c;
+#ifdef IBVS_SOURCE_SHARE_DIR
+  c.emplace_back(fs::path(IBVS_SOURCE_SHARE_DIR) / "plot" / "ibvs_plot.py");
+#endif
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) c.push_back(exe.parent_path().parent_path() / "share" / "ibvs" / "plot" / "ibvs_plot.py");
+  return c;
+}
+
+int run_plot(const PlotOptions& o) {
+  const fs::path python = find_python();
+  if (python.empty()) {
+    fmt::print(stderr,
+               "ibvs plot: no python3 found (looked for $IBVS_PYTHON, /usr/bin/python3 and python3 on PATH); "
+               "install Debian's python3-matplotlib (apt install python3-matplotlib)\n");
+    return kBadInput;
+  }
+  fs::path script;
+  std::string looked;
+  for (const fs::path& p : script_candidates()) {
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) {
+      script = p;
+      break;
+    }
+    looked += (looked.empty() ? "" : ", ") + p.string();
+  }
+  if (script.empty()) {
+    fmt::print(stderr, "ibvs plot: the plotting script ibvs_plot.py was not found (looked in {})\n",
+               looked.empty() ? "no place" : looked);
+    return kBadInput;
+  }
+
+  std::vector<std::string> args = {python.string(), script.string(), o.dir, "--format", o.format};
+  if (!o.out.empty()) args.insert(args.end(), {"--out", o.out});
+  if (!o.x.empty()) args.insert(args.end(), {"--x", o.x});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  pid_t pid = 0;
+  if (const int err = ::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ); err != 0) {
+    fmt::print(stderr, "ibvs plot: cannot start {}: {}; install Debian's python3-matplotlib\n", python.string(),
+               std::strerror(err));
+    return kBadInput;
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) {
+      fmt::print(stderr, "ibvs plot: waiting for {} failed: {}\n", python.string(), std::strerror(errno));
+      return kFailure;
+    }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);  // the script's own: 0, 1 or 2 (docs/plotting.md)
+  fmt::print(stderr, "ibvs plot: {} was killed by signal {}\n", script.string(), WTERMSIG(status));
+  return kFailure;
+}
+
+}  // namespace
+
+void setup_plot(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<PlotOptions>();
+  CLI::App* sub = app.add_subcommand("plot", "Draw the figures of a result folder (run, mc, sweep, batch) with matplotlib");
+  sub->add_option("dir", o->dir, "Result folder of ibvs run, mc, sweep or batch")->required();
+  sub->add_option("--format", o->format, "Figure file format")
+      ->check(CLI::IsMember({"png", "pdf", "svg"}))
+      ->capture_default_str();
+  sub->add_option("-o,--out", o->out, "Folder of the figures (default: DIR/figures)");
+  sub->add_option("--x", o->x, "Sweep axis on the x axis (default: the first numeric axis)");
+  sub->footer(
+      "Draws what fits the folder: for a run (trace.csv) the image-plane trajectories, the feature\n"
+      "error, the velocities, the camera path in 3D, the depths with their +-2 sigma band, the condition\n"
+      "number of L_hat and the estimator's extra columns; for mc (trials.csv) the success rate with its\n"
+      "Wilson interval and histograms of iterations and depth error; for a sweep (sweep.csv) the same\n"
+      "against the swept parameter; a batch folder figure by figure into FIGDIR/<subfolder>/.\n"
+      "Prints the files it wrote. Needs python3 and Debian's python3-matplotlib (IBVS_PYTHON picks\n"
+      "another interpreter). docs/plotting.md.\n"
+      "Examples:\n"
+      "  ibvs plot results/visp-tutorial\n"
+      "  ibvs plot results/estimator-sweep --format pdf --out paper/figures\n"
+      "Exit status: 0 done; 1 a figure failed; 2 nothing was drawn (not a result folder, bad command line,\n"
+      "python3 or matplotlib missing).");
+  sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_plot(*o); }); });
+}
+
+}  // namespace ibvs::app

@@ -1,0 +1,198 @@
+#!/usr/bin/python3
+"""ctest plot.figures_of_every_kind: `ibvs plot` on real folders of each kind.
+
+  check_plot.py IBVS_BINARY SOURCE_DIR
+
+Makes a run (ekf: a depth band and an extra column), an mc (20 trials), a sweep
+and a batch with the real binary, runs `ibvs plot` on each and checks the files
+it writes: the set of names per kind, PNG magic and size, the list it prints,
+--format svg and --out; its exit codes (not a folder, no result, a broken trace,
+python3 or matplotlib missing); then the gnuplot scripts' exit codes.
+Exits 77 (ctest SKIP_RETURN_CODE) when matplotlib is missing.
+"""
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+
+try:
+    import matplotlib  # noqa: F401 - only whether it is there
+except ImportError:
+    print("SKIP: matplotlib is missing (apt install python3-matplotlib); ibvs plot cannot be tested")
+    sys.exit(77)
+
+IBVS, SRC = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+FAILURES = []
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+RUN_FIGURES = {"image_plane", "error", "velocity", "camera_path", "depth", "condition", "excitation"}
+STUDY_FIGURES = {"success_rate", "iterations", "depth_error"}
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        FAILURES.append(what)
+
+
+def ibvs(*args, env=None):
+    e = dict(os.environ, OMP_NUM_THREADS="2")
+    e.update(env or {})
+    return subprocess.run([str(IBVS), *map(str, args)], capture_output=True, text=True, env=e, timeout=300)
+
+
+def must(*args):
+    r = ibvs(*args)
+    if r.returncode != 0:
+        sys.exit(f"ibvs {' '.join(map(str, args))} failed ({r.returncode}):\n{r.stdout}{r.stderr}")
+    return r
+
+
+def check_figures(label, figdir, names, fmt, printed):
+    """figdir holds exactly names.fmt, each a real file of that format, and ibvs plot printed them."""
+    files = sorted(p.name for p in figdir.iterdir()) if figdir.is_dir() else []
+    check(files == sorted(f"{n}.{fmt}" for n in names), f"{label}: figures {files} are {sorted(names)} .{fmt}")
+    for n in names:
+        p = figdir / f"{n}.{fmt}"
+        if not p.is_file():
+            continue
+        head = p.read_bytes()[:400]
+        if fmt == "png":
+            check(head.startswith(PNG_MAGIC) and p.stat().st_size > 2000, f"{label}: {p.name} is a PNG of some size")
+        elif fmt == "svg":
+            check(b"<svg" in head and p.stat().st_size > 2000, f"{label}: {p.name} is an SVG")
+        check(str(p) in printed, f"{label}: {p.name} is in the printed list")
+
+
+def estimator_families(trace):
+    """Per-point columns of trace.csv beyond the spec's (ekf: nis_i): each gets a figure."""
+    header = trace.read_text().split("\n", 1)[0].split(",")
+    spec = {"u", "v", "z", "zhat", "zstd"}
+    fams = []
+    for h in header:
+        base, _, idx = h.rpartition("_")
+        if idx.isdigit() and base not in spec and base not in fams:
+            fams.append(base)
+    return fams
+
+
+def main():
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix="ibvs-plot-test-"))
+    try:
+        run_tests(tmp)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    if FAILURES:
+        print(f"{len(FAILURES)} checks failed")
+        return 1
+    print("all checks passed")
+    return 0
+
+
+def run_tests(tmp):
+    tutorial = SRC / "configs/visp-tutorial.json"
+    mc_cfg = SRC / "configs/mc/four-points-mc.json"
+    sweep_cfg = SRC / "configs/mc/estimator-sweep.json"
+
+    # A run: ekf has a standard deviation (the +-2 sigma band) and the extra column nis_i.
+    run = tmp / "run"
+    must("run", tutorial, "--out", run, "-q", "--set", 'estimator.type="ekf"')
+    fams = estimator_families(run / "trace.csv")
+    check(fams == ["nis"], f"the ekf trace's estimator columns are nis_i ({fams})")
+    check(open(run / "trace.csv").readline().rstrip("\n").endswith(",cond_L"), "the trace's last column is cond_L")
+    r = ibvs("plot", run)
+    check(r.returncode == 0, f"plot run: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("run", run / "figures", RUN_FIGURES | {"estimator_nis"}, "png", r.stdout)
+    check(len(r.stdout.split()) == len(RUN_FIGURES) + 1, "plot run prints one line per file")
+
+    # The same run as SVG into another folder.
+    svg = tmp / "svg-figures"
+    r = ibvs("plot", run, "--format", "svg", "--out", svg)
+    check(r.returncode == 0, f"plot run --format svg --out: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("run svg", svg, RUN_FIGURES | {"estimator_nis"}, "svg", r.stdout)
+
+    # An mc of 20 trials.
+    mc = tmp / "mc"
+    must("mc", mc_cfg, "--trials", 20, "--out", mc, "-q")
+    r = ibvs("plot", mc)
+    check(r.returncode == 0, f"plot mc: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("mc", mc / "figures", STUDY_FIGURES, "png", r.stdout)
+
+    # A sweep of 2 axes (4 estimators x 3 rotation spreads), few trials per cell.
+    sweep = tmp / "sweep"
+    must("sweep", sweep_cfg, "--trials", 4, "--out", sweep, "-q")
+    r = ibvs("plot", sweep)
+    check(r.returncode == 0, f"plot sweep: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("sweep", sweep / "figures", STUDY_FIGURES, "png", r.stdout)
+    r = ibvs("plot", sweep, "--x", "estimator", "--out", tmp / "sweep-by-estimator")
+    check(r.returncode == 0, f"plot sweep --x estimator (a categorical axis): exit 0 ({r.stderr.strip()})")
+    r = ibvs("plot", sweep, "--x", "no.such.axis", "--out", tmp / "sweep-bad-x")
+    check(r.returncode == 2 and "no.such.axis" in r.stderr, f"plot sweep --x NOT-AN-AXIS: exit 2 naming it ({r.returncode})")
+
+    # A batch: each result into FIGDIR/<subfolder>/.
+    batch = tmp / "batch"
+    must("batch", tutorial, mc_cfg, "--out", batch, "-q", "--set", "monte_carlo.trials=5")
+    subs = sorted(p.name for p in batch.iterdir() if p.is_dir())
+    r = ibvs("plot", batch)
+    check(r.returncode == 0, f"plot batch: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    for s in subs:
+        kind_names = STUDY_FIGURES if (batch / s / "trials.csv").exists() else RUN_FIGURES
+        check_figures(f"batch/{s}", batch / "figures" / s, kind_names, "png", r.stdout)
+
+    # Exit codes: 2 when nothing can be drawn, 1 when a figure failed.
+    r = ibvs("plot", tmp / "no-such-folder")
+    check(r.returncode == 2, f"plot on a missing folder: exit 2 ({r.returncode})")
+    (tmp / "empty").mkdir()
+    r = ibvs("plot", tmp / "empty")
+    check(r.returncode == 2 and "no ibvs result" in r.stderr, f"plot on a folder without results: exit 2 ({r.returncode})")
+    check(not (tmp / "empty" / "figures").exists(), "plot on a folder without results writes nothing")
+    broken = tmp / "broken"
+    broken.mkdir()
+    (broken / "trace.csv").write_text("iteration,time\n0,0\n")
+    r = ibvs("plot", broken)
+    check(r.returncode == 1 and "not an ibvs trace" in r.stderr, f"plot on a broken trace: exit 1 ({r.returncode})")
+    r = ibvs("plot", run, "--format", "gif")
+    check(r.returncode == 2, f"plot --format gif: exit 2 ({r.returncode})")
+
+    # python3 or matplotlib missing: exit 2 naming the Debian package.
+    r = ibvs("plot", run, env={"IBVS_PYTHON": str(tmp / "no-python3")})
+    check(r.returncode == 2 and "python3-matplotlib" in r.stderr, f"no python3: exit 2 naming python3-matplotlib ({r.returncode})")
+    fake = tmp / "fake-site" / "matplotlib"
+    fake.mkdir(parents=True)
+    (fake / "__init__.py").write_text("raise ImportError('no matplotlib here (test)')\n")
+    r = ibvs("plot", run, "--out", tmp / "none", env={"PYTHONPATH": str(tmp / "fake-site")})
+    check(r.returncode == 2 and "python3-matplotlib" in r.stderr, f"no matplotlib: exit 2 naming python3-matplotlib ({r.returncode}: {r.stderr.strip()})")
+
+    check_gnuplot(tmp, mc, sweep)
+
+
+def check_gnuplot(tmp, mc, sweep):
+    gp = shutil.which("gnuplot") or shutil.which("gnuplot-nox")
+    if not gp:
+        print("note: no gnuplot; its scripts' exit codes are not checked (apt install gnuplot-nox)")
+        return
+    share = SRC / "share/plot"
+
+    def gnuplot(script, expr):
+        return subprocess.run([gp, "-e", expr, str(share / script)] if expr else [gp, str(share / script)],
+                              capture_output=True, text=True, timeout=120)
+
+    r = gnuplot("mc_hist.gp", f"dir='{mc}'")
+    check(r.returncode == 0 and (mc / "iterations_gnuplot.png").is_file() and (mc / "depth_error_gnuplot.png").is_file(),
+          f"mc_hist.gp on an mc: exit 0 and both histograms ({r.returncode}: {r.stderr.strip()})")
+    r = gnuplot("mc_hist.gp", f"dir='{tmp / 'no-such-folder'}'")
+    check(r.returncode != 0 and "not found" in r.stderr, f"mc_hist.gp on a missing folder: non-zero with a message ({r.returncode})")
+    r = gnuplot("mc_hist.gp", "")
+    check(r.returncode != 0 and "usage" in r.stderr, f"mc_hist.gp without dir: non-zero with the usage ({r.returncode})")
+    r = gnuplot("sweep.gp", f"dir='{sweep}'")
+    check(r.returncode != 0 and "param" in r.stderr, f"sweep.gp without param: non-zero naming param ({r.returncode})")
+    r = gnuplot("sweep.gp", f"dir='{mc}'; param='monte_carlo.initial_rotation_sigma_deg'")
+    check(r.returncode != 0 and "sweep.csv" in r.stderr, f"sweep.gp on a folder without sweep.csv: non-zero ({r.returncode})")
+    r = gnuplot("sweep.gp", f"dir='{sweep}'; param='monte_carlo.initial_rotation_sigma_deg'")
+    check(r.returncode == 0 and (sweep / "success_rate_gnuplot.png").is_file(),
+          f"sweep.gp on a sweep: exit 0 and the figure ({r.returncode}: {r.stderr.strip()})")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
