@@ -219,9 +219,16 @@ def plot_run(d, out, fmt, written, title=None):
     if desired is not None:
         ax.plot(desired[0][:shown], desired[1][:shown], "x", color="0.1", ms=9, mew=1.8, ls="none",
                 label="desired (from run.json)")
+    if desired is not None:
+        last = "last row"
+    elif status == "converged":
+        last = "last row = desired (converged)"
+    elif status:
+        last = f"last row ({status})"
+    else:  # no run.json: the trace alone does not say whether it converged
+        last = "last row (= desired if converged)"
     handles = [plt.Line2D([], [], marker="o", mfc="white", color="0.2", ls="none", label="start"),
-               plt.Line2D([], [], marker="s", color="0.2", ls="none",
-                          label="last row" + ("" if desired is not None or status else " (= desired if converged)"))]
+               plt.Line2D([], [], marker="s", color="0.2", ls="none", label=last)]
     ax.legend(handles=ax.get_legend_handles_labels()[0] + handles, fontsize=7, loc="best")
     ax.set_xlabel("u (px)")
     ax.set_ylabel("v (px)")
@@ -641,8 +648,11 @@ def main():
         return 2
     except Exception as e:  # noqa: BLE001 - reported with the folder, exit 1
         failures.append(f"{a.dir}: {e}")
-    for f in written:
-        print(f)
+    try:
+        for f in written:
+            print(f, flush=True)
+    except BrokenPipeError:  # `ibvs plot DIR | head`: the figures are written all the same
+        sys.stdout = None
     for f in failures:
         sys.stderr.write(f"{PROG}: {f}\n")
     return 1 if failures else 0

@@ -10,6 +10,7 @@ it writes: the set of names per kind, PNG magic and size, the list it prints,
 python3 or matplotlib missing); then the gnuplot scripts' exit codes.
 Exits 77 (ctest SKIP_RETURN_CODE) when matplotlib is missing.
 """
+import json
 import os
 import pathlib
 import shutil
@@ -105,6 +106,17 @@ def run_tests(tmp):
     check(r.returncode == 0, f"plot run: exit 0 ({r.returncode}: {r.stderr.strip()})")
     check_figures("run", run / "figures", RUN_FIGURES | {"estimator_nis"}, "png", r.stdout)
     check(len(r.stdout.split()) == len(RUN_FIGURES) + 1, "plot run prints one line per file")
+
+    # With a run.json beside the trace (ibvs run's record: status and resolved config)
+    # the desired points are drawn from the config; the same figures either way.
+    cfg = json.loads(tutorial.read_text())
+    rec = tmp / "run-with-record"
+    shutil.copytree(run, rec, ignore=shutil.ignore_patterns("figures"))
+    (rec / "run.json").write_text(json.dumps({"kind": "run", "name": cfg["name"], "status": "converged",
+                                              "trial": None, "resolved_config": cfg}))
+    r = ibvs("plot", rec)
+    check(r.returncode == 0, f"plot run with run.json: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("run with run.json", rec / "figures", RUN_FIGURES | {"estimator_nis"}, "png", r.stdout)
 
     # The same run as SVG into another folder.
     svg = tmp / "svg-figures"
