@@ -428,6 +428,8 @@ def histogram(ax, groups, xlabel):
     ax.set_xlabel(xlabel + (" (log bins)" if log else ""))
     ax.set_ylabel("trials")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    if not any(np.isfinite(x) for x in allv):
+        ax.text(0.5, 0.5, "no trials to show", transform=ax.transAxes, ha="center", va="center")
     if zeros:
         ax.text(0.98, 0.95, f"{zeros} trials at exactly 0 (not shown)", transform=ax.transAxes, ha="right",
                 va="top", fontsize=7)

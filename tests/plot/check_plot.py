@@ -131,6 +131,13 @@ def run_tests(tmp):
     check(r.returncode == 0, f"plot mc: exit 0 ({r.returncode}: {r.stderr.strip()})")
     check_figures("mc", mc / "figures", STUDY_FIGURES, "png", r.stdout)
 
+    # An mc where no trial converges: the iterations histogram is there, empty with a note.
+    mc_none = tmp / "mc-none-converged"
+    must("mc", mc_cfg, "--trials", 5, "--out", mc_none, "-q", "--set", "control.max_iterations=5")
+    r = ibvs("plot", mc_none)
+    check(r.returncode == 0, f"plot mc without a converged trial: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("mc without a converged trial", mc_none / "figures", STUDY_FIGURES, "png", r.stdout)
+
     # A sweep of 2 axes (4 estimators x 3 rotation spreads), few trials per cell.
     sweep = tmp / "sweep"
     must("sweep", sweep_cfg, "--trials", 4, "--out", sweep, "-q")
@@ -193,6 +200,11 @@ def check_gnuplot(tmp, mc, sweep):
     r = gnuplot("mc_hist.gp", f"dir='{mc}'")
     check(r.returncode == 0 and (mc / "iterations_gnuplot.png").is_file() and (mc / "depth_error_gnuplot.png").is_file(),
           f"mc_hist.gp on an mc: exit 0 and both histograms ({r.returncode}: {r.stderr.strip()})")
+    none = tmp / "mc-none-converged"
+    r = gnuplot("mc_hist.gp", f"dir='{none}'")
+    check(r.returncode == 0 and "no converged trial" in r.stderr and (none / "depth_error_gnuplot.png").is_file()
+          and not (none / "iterations_gnuplot.png").exists(),
+          f"mc_hist.gp without a converged trial: exit 0, a note, the depth histogram only ({r.returncode})")
     r = gnuplot("mc_hist.gp", f"dir='{tmp / 'no-such-folder'}'")
     check(r.returncode != 0 and "not found" in r.stderr, f"mc_hist.gp on a missing folder: non-zero with a message ({r.returncode})")
     r = gnuplot("mc_hist.gp", "")
