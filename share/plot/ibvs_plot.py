@@ -101,19 +101,22 @@ def number(text):
         return math.nan
 
 
-def read_table(path):
-    """A CSV file as (header, {column: list of text}); quoted fields allowed."""
+def read_table(path, keep=None):
+    """A CSV file as (header, {column: list of text}); quoted fields allowed.
+    keep(name) -> bool: only those columns are kept (a trace of many points is wide)."""
     with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise ValueError(f"{path}: empty file, expected a header row")
-    header = rows[0]
-    cols = {h: [] for h in header}
-    for k, r in enumerate(rows[1:], start=2):
-        if len(r) != len(header):
-            raise ValueError(f"{path}: row {k} has {len(r)} fields, the header {len(header)}")
-        for h, v in zip(header, r):
-            cols[h].append(v)
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if header is None:
+            raise ValueError(f"{path}: empty file, expected a header row")
+        idx = [j for j, h in enumerate(header) if keep is None or keep(h)]
+        cols = {header[j]: [] for j in idx}
+        lists = [cols[header[j]] for j in idx]
+        for k, r in enumerate(reader, start=2):
+            if len(r) != len(header):
+                raise ValueError(f"{path}: row {k} has {len(r)} fields, the header {len(header)}")
+            for j, lst in zip(idx, lists):
+                lst.append(r[j])
     return header, cols
 
 
@@ -186,7 +189,11 @@ SPEC_PER_POINT = {"u", "v", "z", "zhat", "zstd"}
 
 
 def plot_run(d, out, fmt, written, title=None):
-    header, cols = read_table(d / "trace.csv")
+    def shown_column(name):  # per-point columns of the first MAX_POINTS points only
+        m = PER_POINT.match(name)
+        return not m or int(m.group(2)) < MAX_POINTS
+
+    header, cols = read_table(d / "trace.csv", keep=shown_column)
     need = ["time", "error_norm", "error_norm_px", "vx", "tx", "tux", "u_0"]
     missing = [c for c in need if c not in cols]
     if missing:
@@ -275,13 +282,14 @@ def plot_run(d, out, fmt, written, title=None):
     ax.scatter(*pos[0], marker="o", color=COLORS[1], facecolors="white", s=30, label="start")
     ax.scatter(*pos[-1], marker="s", color=COLORS[1], s=30, label="last row")
     pts = ((record or {}).get("resolved_config") or {}).get("points")
-    if isinstance(pts, list):
-        try:
-            P = np.asarray(pts, dtype=float).reshape(-1, 3)
-            ax.scatter(P[:, 0], P[:, 1], P[:, 2], marker="x", color="0.1", s=30, label="object points")
-        except (TypeError, ValueError):
-            pass
+    try:
+        P = np.asarray(pts, dtype=float).reshape(-1, 3) if isinstance(pts, list) else None
+    except (TypeError, ValueError):
+        P = None
+    if P is not None:
+        ax.scatter(P[:, 0], P[:, 1], P[:, 2], marker="x", color="0.1", s=30, label="object points")
     else:
+        P = np.zeros((1, 3))
         ax.scatter([0], [0], [0], marker="+", color="0.1", s=40, label="object origin")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -490,6 +498,39 @@ def plot_mc(d, out, fmt, written, title=None):
     histogram(ax, [("all trials", list(de[np.isfinite(de)]))], "final depth error, mean over the points (%)")
     ax.set_title(f"{name}: final depth error ({int(np.isfinite(de).sum())} trials)")
     save(fig, out, "depth_error", fmt, written)
+
+    if (d / "traces").is_dir():
+        plot_traces(d, out, fmt, written, name)
+
+
+MAX_TRACES = 200  # the traces figure draws this many at most (the first ones)
+
+
+def plot_traces(d, out, fmt, written, name):
+    """mc --traces: the pixel error of every trial's trace, one thin line each (status by style)."""
+    files = sorted((d / "traces").glob("trial_*.csv"))
+    if not files:
+        return
+    _, tcols = read_table(d / "trials.csv")
+    status = dict(zip(tcols.get("trial", []), tcols.get("status", [])))
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    styles = {}
+    for f in files[:MAX_TRACES]:
+        _, c = read_table(f, keep=lambda h: h in ("time", "error_norm_px"))
+        if not c.get("time"):
+            continue
+        st = status.get(str(int(f.stem.split("_")[1])), "unknown")
+        if st not in styles:
+            styles[st] = series(len(styles))
+        ax.semilogy(floats(c["time"]), floats(c["error_norm_px"]), color=styles[st]["color"],
+                    linestyle=styles[st]["linestyle"], linewidth=0.7, alpha=0.6)
+    ax.legend(handles=[plt.Line2D([], [], color=v["color"], linestyle=v["linestyle"], label=k)
+                       for k, v in styles.items()])
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("||e|| (px)")
+    more = f" (first {MAX_TRACES} of {len(files)})" if len(files) > MAX_TRACES else ""
+    ax.set_title(f"{name}: feature error of each trial's trace{more}")
+    save(fig, out, "traces_error", fmt, written)
 
 
 # ---------------------------------------------------------------- sweep

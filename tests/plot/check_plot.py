@@ -131,6 +131,13 @@ def run_tests(tmp):
     check(r.returncode == 0, f"plot mc: exit 0 ({r.returncode}: {r.stderr.strip()})")
     check_figures("mc", mc / "figures", STUDY_FIGURES, "png", r.stdout)
 
+    # With --traces, also every trial's error curve.
+    mc_tr = tmp / "mc-traces"
+    must("mc", mc_cfg, "--trials", 5, "--traces", "--out", mc_tr, "-q")
+    r = ibvs("plot", mc_tr)
+    check(r.returncode == 0, f"plot mc --traces: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("mc --traces", mc_tr / "figures", STUDY_FIGURES | {"traces_error"}, "png", r.stdout)
+
     # An mc where no trial converges: the iterations histogram is there, empty with a note.
     mc_none = tmp / "mc-none-converged"
     must("mc", mc_cfg, "--trials", 5, "--out", mc_none, "-q", "--set", "control.max_iterations=5")
