@@ -366,20 +366,30 @@ def plot_run(d, out, fmt, written, title=None):
         m = PER_POINT.match(h)
         if m and m.group(1) not in SPEC_PER_POINT and m.group(1) not in families:
             families.append(m.group(1))
+    # One panel per point, as for the depths: these series are noisy and would hide each other.
     for fam in families:
-        fig, ax = plt.subplots(figsize=(5.6, 3.3))
         vals = [col(f"{fam}_{i}") for i in range(shown) if f"{fam}_{i}" in cols]
-        positive = all((v[np.isfinite(v)] > 0).all() for v in vals)
-        wide = positive and max(np.nanmax(v, initial=0) for v in vals) > 100 * max(
-            min(np.nanmin(v, initial=math.inf) for v in vals), 1e-300)
+        if not vals:
+            continue
+        finite = np.concatenate([v[np.isfinite(v)] for v in vals])
+        wide = finite.size > 0 and (finite > 0).all() and finite.max() > 100 * finite.min()
+        nc = min(len(vals), 4)
+        nr = math.ceil(len(vals) / nc)
+        fig, axs = plt.subplots(nr, nc, figsize=(2.6 * nc + 0.6, 2.1 * nr + 0.5), sharex=True, sharey=True,
+                                squeeze=False)
         for i, v in enumerate(vals):
-            ax.plot(t, v, **series(i, rows), label=f"point {i}")
-        if wide:
-            ax.set_yscale("log")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel(fam)
-        ax.legend()
-        ax.set_title(f"{head}: estimator column {fam}_i{more}")
+            a = axs[i // nc][i % nc]
+            a.plot(t, v, color=COLORS[1], linewidth=0.8)
+            if wide:
+                a.set_yscale("log")
+            a.set_title(f"point {i}")
+            if i % nc == 0:
+                a.set_ylabel(fam)
+            if i // nc == nr - 1:
+                a.set_xlabel("time (s)")
+        for k in range(len(vals), nr * nc):
+            axs[k // nc][k % nc].set_visible(False)
+        fig.suptitle(f"{head}: estimator column {fam}_i{more}", fontsize=9)
         save(fig, out, f"estimator_{safe(fam)}", fmt, written)
 
 
