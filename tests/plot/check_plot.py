@@ -190,7 +190,49 @@ def run_tests(tmp):
     r = ibvs("plot", run, "--out", tmp / "none", env={"PYTHONPATH": str(tmp / "fake-site")})
     check(r.returncode == 2 and "python3-matplotlib" in r.stderr, f"no matplotlib: exit 2 naming python3-matplotlib ({r.returncode}: {r.stderr.strip()})")
 
+    check_geometry(tmp, tutorial)
     check_gnuplot(tmp, mc, sweep)
+
+
+def check_geometry(tmp, tutorial):
+    """The script's camera path and desired image on a converged run: theta-u -> R is a rotation
+    about u by |theta u|, the last camera position is the desired one (-t* for R* = I), and the
+    desired pixels from the config are where the converged run ended."""
+    sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+    sys.path.insert(0, str(SRC / "share/plot"))
+    import numpy as np
+    import ibvs_plot as p
+
+    tu = np.array([0.3, -0.2, 0.9])
+    R = p.rot_thetau(tu)
+    th = np.linalg.norm(tu)
+    check(np.allclose(R @ R.T, np.eye(3)) and abs(np.linalg.det(R) - 1) < 1e-12, "rot_thetau gives a rotation")
+    check(np.allclose(R @ tu, tu) and abs(np.trace(R) - (1 + 2 * np.cos(th))) < 1e-12, "rot_thetau turns about u by |theta u|")
+    q = [np.cos(th / 2), *(np.sin(th / 2) * tu / th)]
+    check(np.allclose(p.rot_of_pose({"quaternion": q}), R), "the quaternion of the same rotation gives the same R")
+
+    cfg = json.loads(tutorial.read_text())
+    run = tmp / "run-geometry"
+    must("run", tutorial, "--out", run, "-q", "--set", "control.tolerance=1e-6")
+    _, c = p.read_table(run / "trace.csv")
+    last = lambda name: float(c[name][-1])  # noqa: E731
+    t = np.array([last("tx"), last("ty"), last("tz")])
+    pos = -p.rot_thetau([last("tux"), last("tuy"), last("tuz")]).T @ t
+    want = -np.array(cfg["desired_pose"]["translation"], dtype=float)  # thetau_deg [0, 0, 0]
+    check(np.allclose(pos, want, atol=1e-5), f"the camera path ends at the desired camera position ({pos} vs {want})")
+    # At the start (a real rotation): the object points seen from that position and
+    # orientation are at the trace's own depths z_i.
+    first = lambda name: float(c[name][0])  # noqa: E731
+    R0 = p.rot_thetau([first("tux"), first("tuy"), first("tuz")])
+    pos0 = -R0.T @ np.array([first("tx"), first("ty"), first("tz")])
+    P = np.array(cfg["points"], dtype=float)
+    z = [(R0 @ (P[i] - pos0))[2] for i in range(4)]
+    check(np.allclose(z, [first(f"z_{i}") for i in range(4)], atol=1e-9), f"the first camera position sees the trace's depths ({z})")
+    u, v = p.desired_pixels({"trial": None, "resolved_config": cfg})
+    got_u = np.array([last(f"u_{i}") for i in range(4)])
+    got_v = np.array([last(f"v_{i}") for i in range(4)])
+    check(np.allclose(u, got_u, atol=0.01) and np.allclose(v, got_v, atol=0.01),
+          f"the desired pixels from the config are where the converged run ended ({u}, {v} vs {got_u}, {got_v})")
 
 
 def check_gnuplot(tmp, mc, sweep):
