@@ -144,6 +144,11 @@ def rot_thetau(tu):
     return np.eye(3) + math.sin(th) * K + (1 - math.cos(th)) * K @ K
 
 
+def camera_position(t, tu):
+    """The camera centre in the object frame for cMo = (R(theta u), t): X_c = R X_o + t = 0."""
+    return -rot_thetau(tu).T @ np.asarray(t, dtype=float)
+
+
 def rot_of_pose(pose):
     """R of a config pose: thetau_deg, rpy_deg (R = Rz Ry Rx) or quaternion [w, x, y, z]."""
     if "thetau_deg" in pose:
@@ -275,7 +280,7 @@ def plot_run(d, out, fmt, written, title=None):
     # Camera path in the object frame: oMc = cMo^-1, position -R^T t.
     T = np.stack([col("tx"), col("ty"), col("tz")], axis=1)
     TU = np.stack([col("tux"), col("tuy"), col("tuz")], axis=1)
-    pos = np.array([-rot_thetau(tu).T @ tt for tt, tu in zip(T, TU)])
+    pos = np.array([camera_position(tt, tu) for tt, tu in zip(T, TU)])
     fig = plt.figure(figsize=(5.4, 4.6))
     ax = fig.add_subplot(projection="3d")
     ax.plot(pos[:, 0], pos[:, 1], pos[:, 2], color=COLORS[1], label="camera")

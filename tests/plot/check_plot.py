@@ -217,14 +217,14 @@ def check_geometry(tmp, tutorial):
     _, c = p.read_table(run / "trace.csv")
     last = lambda name: float(c[name][-1])  # noqa: E731
     t = np.array([last("tx"), last("ty"), last("tz")])
-    pos = -p.rot_thetau([last("tux"), last("tuy"), last("tuz")]).T @ t
+    pos = p.camera_position(t, [last("tux"), last("tuy"), last("tuz")])
     want = -np.array(cfg["desired_pose"]["translation"], dtype=float)  # thetau_deg [0, 0, 0]
     check(np.allclose(pos, want, atol=1e-5), f"the camera path ends at the desired camera position ({pos} vs {want})")
     # At the start (a real rotation): the object points seen from that position and
     # orientation are at the trace's own depths z_i.
     first = lambda name: float(c[name][0])  # noqa: E731
     R0 = p.rot_thetau([first("tux"), first("tuy"), first("tuz")])
-    pos0 = -R0.T @ np.array([first("tx"), first("ty"), first("tz")])
+    pos0 = p.camera_position([first("tx"), first("ty"), first("tz")], [first("tux"), first("tuy"), first("tuz")])
     P = np.array(cfg["points"], dtype=float)
     z = [(R0 @ (P[i] - pos0))[2] for i in range(4)]
     check(np.allclose(z, [first(f"z_{i}") for i in range(4)], atol=1e-9), f"the first camera position sees the trace's depths ({z})")
