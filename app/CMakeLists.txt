@@ -34,3 +34,5 @@ add_executable(ibvs ${IBVS_APP_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(ibvs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ibvs PRIVATE ibvs_mpi ibvs_lib CLI11::CLI11 ibvs_options)
 set_target_properties(ibvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# `ibvs plot` finds share/plot/ibvs_plot.py here first (a build tree), then beside the installed binary.
+target_compile_definitions(ibvs PRIVATE IBVS_SOURCE_SHARE_DIR="${PROJECT_SOURCE_DIR}/share")

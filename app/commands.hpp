@@ -23,6 +23,7 @@ void setup_sweep(CLI::App& app, int& exit_code, const std::string& command_line)
 void setup_batch(CLI::App& app, int& exit_code, const std::string& command_line);
 void setup_merge(CLI::App& app, int& exit_code, const std::string& command_line);  // cmd_merge.cpp: joins --shard folders
 void setup_show(CLI::App& app, int& exit_code);  // cmd_show.cpp: prints the summary of a result folder
+void setup_plot(CLI::App& app, int& exit_code);   // cmd_plot.cpp: runs share/plot/ibvs_plot.py
 void setup_man(CLI::App& app, int& exit_code);    // cmd_man.cpp: ibvs(1), hidden
 
 }  // namespace ibvs::app
