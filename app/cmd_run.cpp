@@ -84,7 +84,7 @@ void setup_run(CLI::App& app, int& exit_code, const std::string& command_line) {
       "Exit status: 0 done; 1 interrupted or a write failed; 2 nothing was run (bad command line, bad config,\n"
       "output folder refused: an earlier result without --force, or another run using it). docs/results.md.\n"
       "DIR/run.json records the status, errors, resolved config, seed, version and command line\n"
-      "(docs/results-files.md); `ibvs show DIR` prints the summary again.");
+      "(docs/file-formats.md); `ibvs show DIR` prints the summary again.");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_run(*o); }); });
 }
 

@@ -298,7 +298,7 @@ void setup_show(CLI::App& app, int& exit_code) {
       "  ibvs show results/four-points-mc --json   # summary.json\n"
       "A run folder is read from run.json (an older one with only trace.csv: its last row); mc and sweep\n"
       "from summary.json and trials.csv; a shard from manifest.json and trials.csv; a batch folder lists\n"
-      "its members, then prints each one's summary. docs/results-files.md.\n"
+      "its members, then prints each one's summary. docs/file-formats.md.\n"
       "Exit status: 0 shown; 2 not a result folder, or a record that cannot be read.");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_show(*o); }); });
 }

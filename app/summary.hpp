@@ -79,7 +79,7 @@ struct RunOrigin {
   long long trial = -1;  // --trial K, or -1
   std::string ibvs_version, command_line, start_time;  // start_time: UTC ISO 8601
 };
-/// DIR/run.json of a run (docs/results-files.md): the summary, the resolved
+/// DIR/run.json of a run (docs/file-formats.md): the summary, the resolved
 /// config, the seed and the origin; files are named relative to dir.
 nlohmann::json run_record(const Config& cfg, const RunSummary& s, const RunOrigin& origin, const std::filesystem::path& dir);
 /// The summary back from run.json, with its files under dir (what `ibvs show DIR` prints).

@@ -1,4 +1,4 @@
-// run.json beside trace.csv (docs/results-files.md), the version from git, and
+// run.json beside trace.csv (docs/file-formats.md), the version from git, and
 // the provenance fields mc and sweep add to summary.json.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
