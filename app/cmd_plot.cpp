@@ -92,9 +92,10 @@ int run_plot(const PlotOptions& o) {
     return kBadInput;
   }
 
-  std::vector<std::string> args = {python.string(), script.string(), o.dir, "--format", o.format};
+  std::vector<std::string> args = {python.string(), script.string(), "--format", o.format};
   if (!o.out.empty()) args.insert(args.end(), {"--out", o.out});
   if (!o.x.empty()) args.insert(args.end(), {"--x", o.x});
+  args.insert(args.end(), {"--", o.dir});  // a folder named "-x" stays a folder
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
