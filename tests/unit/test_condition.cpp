@@ -17,6 +17,7 @@
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/cli.hpp"
+#include "support/trace_rows.hpp"
 #include "support/random_matrix.hpp"
 
 using namespace ibvs;
@@ -49,14 +50,7 @@ MatX6 square_interaction(double a, double Z) {
   return L;
 }
 
-struct Rows final : TraceSink {
-  io::CsvRow buf;
-  std::vector<std::vector<std::string>> rows;
-  void row(const Trial& t) override {
-    io::format_trace_row(t, buf);
-    rows.push_back(test::parse_csv(buf.text()).at(0));
-  }
-};
+using Rows = test::TraceRows;
 
 }  // namespace
 

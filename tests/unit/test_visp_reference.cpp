@@ -12,20 +12,13 @@
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/cli.hpp"
+#include "support/trace_rows.hpp"
 
 using namespace ibvs;
 
 namespace {
 
-/// Collects the formatted rows as the trace writer would write them.
-struct Rows final : TraceSink {
-  io::CsvRow buf;
-  std::vector<std::vector<std::string>> rows;
-  void row(const Trial& t) override {
-    io::format_trace_row(t, buf);
-    rows.push_back(test::parse_csv(buf.text()).at(0));
-  }
-};
+using Rows = test::TraceRows;
 
 struct Compared {
   TrialResult r;
