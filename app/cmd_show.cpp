@@ -19,6 +19,7 @@
 #include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/io/atomic_file.hpp"
+#include "ibvs/io/csv.hpp"
 #include "summary.hpp"
 
 namespace ibvs::app {
@@ -160,14 +161,10 @@ std::string show_trace_only(const fs::path& dir, bool color) {
   std::uint64_t rows = 0;
   while (std::getline(in, line))
     if (!line.empty()) last = line, ++rows;
-  auto split = [](const std::string& text) {
+  auto split = [](std::string text) {
+    if (!text.empty() && text.back() == '\r') text.pop_back();
     std::vector<std::string> f;
-    std::string cell;
-    for (char ch : text) {
-      if (ch == ',') f.push_back(cell), cell.clear();
-      else if (ch != '\r') cell += ch;
-    }
-    f.push_back(cell);
+    io::split_record(text, f);
     return f;
   };
   const auto names = split(header), values = split(last);
@@ -184,14 +181,16 @@ std::string show_trace_only(const fs::path& dir, bool color) {
   } else {
     t.field("iterations", fmt::format("{} (time {} s)", field("iteration"), field("time")));
     t.field("final error", fmt::format("{} (normalized), {} px", field("error_norm"), field("error_norm_px")));
-    std::string per_point;
+    std::vector<double> pct;
+    std::vector<std::size_t> shown;
     std::size_t n = 0;
     for (; field(fmt::format("z_{}", n)) != "-"; ++n) {
       if (n >= kAllPoints) continue;  // counted, not shown
       const double z = std::stod(field(fmt::format("z_{}", n))), zhat = std::stod(field(fmt::format("zhat_{}", n)));
-      if (n > 0 && n % 8 == 0) per_point += fmt::format("\n  {:{}}", "", 13);
-      per_point += fmt::format("{}{}: {:.3g} %", n % 8 ? "  " : "", n, 100.0 * std::abs(zhat - z) / z);
+      pct.push_back(100.0 * std::abs(zhat - z) / z);
+      shown.push_back(n);
     }
+    std::string per_point = format_points(pct, shown);
     if (n > kAllPoints) per_point += fmt::format("  ({} points in all)", n);
     if (n > 0) t.field("depth error", per_point);
   }

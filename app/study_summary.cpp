@@ -9,18 +9,13 @@
 namespace ibvs::app {
 
 namespace {
-namespace mc {
-std::string pct(double x) { return std::isfinite(x) ? fmt::format("{:.1f} %", 100 * x) : "-"; }
+/// x formatted by f, "-" when it is not finite (an empty statistic).
 std::string val(double x, const char* f = "{:.4g}") { return std::isfinite(x) ? fmt::format(fmt::runtime(f), x) : "-"; }
-}  // namespace mc
-namespace sweep {
-std::string pct(double x) { return std::isfinite(x) ? fmt::format("{:.1f}", 100 * x) : "-"; }
-std::string val(double x, const char* f) { return std::isfinite(x) ? fmt::format(fmt::runtime(f), x) : "-"; }
-}  // namespace sweep
+/// A rate as a percentage: "12.5 %" in the mc text, "12.5" in the sweep table (its header says %).
+std::string pct(double x, const char* f = "{:.1f} %") { return val(100 * x, f); }
 }  // namespace
 
 std::string format_mc_summary(const std::string& name, const std::string& estimator, const experiment::StudyResult& r) {
-  using namespace mc;
   std::string out;
   using experiment::Outcome;
   const auto& s = r.cells[0];
@@ -57,7 +52,6 @@ std::string format_mc_summary(const std::string& name, const std::string& estima
 
 std::string format_sweep_summary(const std::string& name, const std::vector<std::string>& axes,
                                  const std::vector<SweepCellLabel>& cells, const experiment::StudyResult& r) {
-  using namespace sweep;
   std::string out;
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head = {"cell"};
@@ -72,8 +66,8 @@ std::string format_sweep_summary(const std::string& name, const std::vector<std:
     const auto [lo, hi] = s.success_interval();
     row.push_back(cells[c].estimator);
     row.push_back(fmt::format("{}/{}", s.done(), r.requested[c]));
-    row.push_back(pct(s.success_rate()));
-    row.push_back(fmt::format("{} .. {}", pct(lo), pct(hi)));
+    row.push_back(pct(s.success_rate(), "{:.1f}"));
+    row.push_back(fmt::format("{} .. {}", pct(lo, "{:.1f}"), pct(hi, "{:.1f}")));
     row.push_back(val(experiment::quantile(s.iterations(), 0.5), "{:.4g}"));
     row.push_back(val(experiment::quantile(s.iterations(), 0.9), "{:.4g}"));
     row.push_back(val(experiment::quantile(s.depth_errors(), 0.5), "{:.3f}"));

@@ -91,6 +91,15 @@ std::string duration(double seconds) {
 }
 }  // namespace
 
+std::string format_points(const std::vector<double>& pct, const std::vector<std::size_t>& which) {
+  std::string text;
+  for (std::size_t j = 0; j < which.size(); ++j) {
+    if (j > 0 && j % 8 == 0) text += fmt::format("\n  {:{}}", "", 13);
+    text += fmt::format("{}{}: {:.3g} %", j % 8 ? "  " : "", which[j], pct[which[j]]);
+  }
+  return text;
+}
+
 std::string format_run_summary(const RunSummary& s, bool color) {
   const TrialResult& r = s.result;
   SummaryText t(color);
@@ -104,14 +113,7 @@ std::string format_run_summary(const RunSummary& s, bool color) {
     // Per point, wrapped eight to a line so that a grid stays readable; a large
     // cloud shows its first and its worst points only (the rest are in run.json).
     const std::size_t n = s.depth_error_pct.size();
-    auto points = [&](const std::vector<std::size_t>& which) {
-      std::string text;
-      for (std::size_t j = 0; j < which.size(); ++j) {
-        if (j > 0 && j % 8 == 0) text += fmt::format("\n  {:{}}", "", 13);
-        text += fmt::format("{}{}: {:.3g} %", j % 8 ? "  " : "", which[j], s.depth_error_pct[which[j]]);
-      }
-      return text;
-    };
+    auto points = [&](const std::vector<std::size_t>& which) { return format_points(s.depth_error_pct, which); };
     t.field("depth error", fmt::format("mean {:.3g} %, max {:.3g} % (estimator {})", r.depth_error_pct_mean,
                                        r.depth_error_pct_max, s.estimator));
     std::vector<std::size_t> idx(n);

@@ -73,6 +73,8 @@ RunSummary make_run_summary(const Config& cfg, const TrialResult& r, const LastR
 /// final depth error; beyond, the first and the worst kShownPoints and the count.
 std::string format_run_summary(const RunSummary& s, bool color);
 inline constexpr std::size_t kAllPoints = 16, kShownPoints = 8;
+/// "i: e %" for the points `which` of the per-point depth errors `pct`, eight to a line.
+std::string format_points(const std::vector<double>& pct, const std::vector<std::size_t>& which);
 
 /// What run.json records beyond the summary: where the run came from.
 struct RunOrigin {

@@ -17,4 +17,24 @@ CsvRow& CsvRow::operator<<(std::string_view s) {
   return *this;
 }
 
+void split_record(const std::string& text, std::vector<std::string>& out) {
+  out.clear();
+  out.emplace_back();
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') out.back() += '"', ++i;
+      else if (c == '"') quoted = false;
+      else out.back() += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+}
+
 }  // namespace ibvs::io

@@ -61,16 +61,15 @@ ojson closed_object() {
   return {{"type", "object"}, {"additionalProperties", false}, {"patternProperties", {{kAnnotations, ojson::object()}}}};
 }
 
-const Block& block_at(const std::string& path) {
+const Block* find_block(const std::string& path) {
   for (const Block& b : core_blocks())
-    if (b.path == path) return b;
-  throw std::logic_error(fmt::format("schema: no key table for the block {}", path));
+    if (b.path == path) return &b;
+  return nullptr;
 }
 
-bool has_block(const std::string& path) {
-  for (const Block& b : core_blocks())
-    if (b.path == path) return true;
-  return false;
+const Block& block_at(const std::string& path) {
+  if (const Block* b = find_block(path)) return *b;
+  throw std::logic_error(fmt::format("schema: no key table for the block {}", path));
 }
 
 ojson object_of(const std::string& path, KeyTable keys, const std::string& help);
@@ -78,10 +77,7 @@ ojson object_of(const std::string& path, KeyTable keys, const std::string& help)
 /// A key's schema: a block of its own when a table exists at path/name, else a leaf.
 ojson key_schema(const std::string& parent, const KeySpec& k) {
   const std::string path = parent + "/" + k.name;
-  if (k.kind == Kind::object && has_block(path)) {
-    const Block& b = block_at(path);
-    return object_of(path, b.keys, k.help);
-  }
+  if (const Block* b = k.kind == Kind::object ? find_block(path) : nullptr) return object_of(path, b->keys, k.help);
   return leaf(k);
 }
 

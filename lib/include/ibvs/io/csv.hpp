@@ -6,6 +6,7 @@
 #include <iterator>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -50,5 +51,8 @@ class CsvRow {
   std::string buf_;
   bool first_ = true;
 };
+
+/// Splits one CSV record (quoted as CsvRow writes text fields) into its fields.
+void split_record(const std::string& text, std::vector<std::string>& out);
 
 }  // namespace ibvs::io

@@ -8,35 +8,11 @@
 #include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/experiment/records/trials_csv.hpp"
+#include "ibvs/io/csv.hpp"
 
 namespace ibvs::experiment {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-/// Splits one CSV record (quotes as CsvRow writes them) into fields.
-void split_record(const std::string& text, std::vector<std::string>& out) {
-  out.clear();
-  out.emplace_back();
-  bool quoted = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') out.back() += '"', ++i;
-      else if (c == '"') quoted = false;
-      else out.back() += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
-    } else {
-      out.back() += c;
-    }
-  }
-}
-
-}  // namespace
 
 TrialsReader::TrialsReader(fs::path path, bool sweep) : path_(std::move(path)), in_(path_, std::ios::binary), sweep_(sweep) {
   if (!in_) throw io::OutputError(fmt::format("cannot read {}", path_.string()));
@@ -73,7 +49,7 @@ bool TrialsReader::next(TrialRow& row) {
   const std::uint64_t at = next_line_;
   if (!record(text_)) return false;
   line_ = at;
-  split_record(text_, fields_);
+  io::split_record(text_, fields_);
   const std::size_t want = io::trials_columns(sweep_).size();
   if (!io::parse_trial_row(fields_, sweep_, row))
     throw io::OutputError(fmt::format("{}: line {}: not a trials.csv row ({} fields, expected {})", path_.string(), at,
