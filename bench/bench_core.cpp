@@ -55,14 +55,14 @@ BENCHMARK(BM_Iteration4PointsPixelNoise);
 /// L, e of the tutorial's first iteration.
 struct FirstIteration {
   ibvs::MatX6 L;
-  ibvs::VecX e;
+  ibvs::VecX e, s, z;  // L = stack_interaction(s, z)
   FirstIteration() {
     const ibvs::Config& c = tutorial();
     ibvs::Workspace ws(c);
     const ibvs::TrialSetup setup = ibvs::TrialSetup::nominal(c);
     ibvs::Trial t(c, ws, setup);
     t.step();
-    L = ws.L, e = ws.e;
+    L = t.interaction_used(), e = ws.e, s = ws.s, z = ws.zhat;
   }
 };
 
@@ -77,6 +77,18 @@ void BM_PinvSolve(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PinvSolve);
+
+// The same x from the points' closed forms (what the loop calls for control.interaction "current").
+void BM_PinvSolvePoints(benchmark::State& state) {
+  const FirstIteration f;
+  ibvs::PinvSolver solver(f.L.rows());
+  ibvs::Vec6 x;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve_points(f.s, f.z, f.e, x));
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_PinvSolvePoints);
 
 void BM_PinvSolveGeneral(benchmark::State& state) {
   const FirstIteration f;

@@ -15,6 +15,7 @@
 
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
+#include "ibvs/estimation/ziggurat.hpp"
 #include "ibvs/random/rng.hpp"
 #include "support/cli.hpp"
 
@@ -247,9 +248,9 @@ TEST_CASE("pixel noise is drawn u then v, point by point, from the trial's strea
   const Run a = run(noisy, 1), b = run(clean, 1);
   REQUIRE(a.log.uv.size() == 1);
   REQUIRE(b.log.uv.size() == 1);
-  Rng rng(noisy.seed, 0);  // trial 0's in-trial stream
+  Rng rng(noisy.seed, 0);  // trial 0's in-trial stream; pixel noise takes the ziggurat's normals
   for (Eigen::Index i = 0; i < 4; ++i) {
-    const double nu = rng.normal(), nv = rng.normal();
+    const double nu = ziggurat::normal(rng), nv = ziggurat::normal(rng);
     INFO("point " << i);
     CHECK(a.log.uv[0][2 * i] - b.log.uv[0][2 * i] == Approx(0.7 * nu).margin(1e-9));
     CHECK(a.log.uv[0][2 * i + 1] - b.log.uv[0][2 * i + 1] == Approx(0.7 * nv).margin(1e-9));

@@ -37,7 +37,8 @@ Vec6 spread_values(double smax, double spread) {
 }
 
 /// L of random points in front of the camera (x, y within the usual field of view).
-MatX6 random_interaction(Rng& rng, int n) {
+/// Features s and depths Z of n random points in front of the camera.
+void random_points(Rng& rng, int n, VecX& s, VecX& Z) {
   Points3 X(3, n);
   for (int i = 0; i < n; ++i) {
     const double z = rng.uniform(0.3, 3);
@@ -45,8 +46,13 @@ MatX6 random_interaction(Rng& rng, int n) {
     const double y = rng.uniform(-0.4, 0.4);
     X.col(i) = Vec3(x * z, y * z, z);
   }
-  VecX s(2 * n), Z(n);
+  s.resize(2 * n), Z.resize(n);
   project(X, s, Z);
+}
+
+MatX6 random_interaction(Rng& rng, int n) {
+  VecX s, Z;
+  random_points(rng, n, s, Z);
   MatX6 L(2 * n, 6);
   stack_interaction(s, Z, L);
   return L;
@@ -178,6 +184,51 @@ TEST_CASE("PinvSolver fast path agrees with the general path on interaction matr
   }
 }
 
+TEST_CASE("solve_points: the x of solve() on stack_interaction(s, Z), and the SVD's", "[pinv][pinv_fast]") {
+  Rng rng(55, 0);
+  int blocks = 0;
+  for (int rep = 0; rep < 500; ++rep) {
+    const int n = 3 + rep % 6;
+    VecX s, Z;
+    random_points(rng, n, s, Z);
+    MatX6 L(2 * n, 6);
+    stack_interaction(s, Z, L);
+    VecX b(2 * n);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = 0.1 * rng.normal();
+    const Eigen::JacobiSVD<MatX> svd(L);
+    const double cond = svd.singularValues()[0] / svd.singularValues()[5];
+    PinvSolver points(2 * n), matrix(2 * n);
+    Vec6 x, xm;
+    CHECK(points.solve_points(s, Z, b, x) == 6);
+    matrix.solve(L, b, xm);
+    blocks += points.last_used_blocks();
+    const Mat6X P = pinv(L);
+    INFO("n " << n << ", cond " << cond);
+    CHECK(points.last_used_svd() == matrix.last_used_svd());
+    CHECK((x - P * b).norm() <= 100 * kEps * cond * norm2(P) * b.norm());
+    CHECK((x - xm).norm() <= 100 * kEps * cond * norm2(P) * b.norm());
+  }
+  CHECK(blocks > 400);  // the closed forms are the path taken, not the fallback
+}
+
+TEST_CASE("solve_points falls back on rank-deficient points like the matrix path", "[pinv][pinv_fast]") {
+  // Three collinear points at one depth: L has rank 5 (Chaumette & Hutchinson 2006, sec. IV-A).
+  VecX s(6), Z(3);
+  s << -0.1, 0.05, 0.0, 0.05, 0.1, 0.05;
+  Z << 1.0, 1.0, 1.0;
+  MatX6 L(6, 6);
+  stack_interaction(s, Z, L);
+  VecX b(6);
+  b << 0.01, -0.02, 0.005, 0.01, -0.01, 0.002;
+  PinvSolver points(6);
+  Vec6 x;
+  const int rank = points.solve_points(s, Z, b, x);
+  CHECK(points.last_used_svd());
+  CHECK_FALSE(points.last_used_blocks());
+  CHECK(rank == 5);
+  CHECK((x - pinv(L) * b).norm() <= 1e-10 * (pinv(L) * b).norm());
+}
+
 TEST_CASE("ViSP trajectories: every velocity within 1e-13 of the general path's", "[pinv][pinv_fast][visp]") {
   for (const char* name : {"visp-tutorial-constant", "visp-tutorial-adaptive", "six-points"}) {
     for (const Interaction mode : {Interaction::current, Interaction::desired, Interaction::mean}) {
@@ -195,7 +246,8 @@ TEST_CASE("ViSP trajectories: every velocity within 1e-13 of the general path's"
         ++steps;
         blocks += ws.pinv.last_used_blocks();
         // The step left the L_hat and e it used in the workspace.
-        const MatX6& L_hat = mode == Interaction::current ? ws.L : mode == Interaction::mean ? ws.L_mean : ws.L_star;
+        const MatX6& L_hat = t.interaction_used();
+        CHECK(&L_hat == (mode == Interaction::current ? &ws.L : mode == Interaction::mean ? &ws.L_mean : &ws.L_star));
         Twist v;
         Vec6 x;
         general.solve_general(L_hat, ws.e, x);

@@ -26,6 +26,10 @@ double control_velocity(const ControlParams& p, const MatX6& L_hat, const VecX& 
                         Twist& v) {
   Vec6 Le;
   pinv.solve(L_hat, e, Le);
+  return control_law(p, Le, v);
+}
+
+double control_law(const ControlParams& p, const Vec6& Le, Twist& v) {
   const double lambda = p.adaptive ? (*p.adaptive)(Le.cwiseAbs().maxCoeff()) : p.gain;
   v = -lambda * Le;
   saturate(v, p.max_translation_velocity, p.max_rotation_velocity);

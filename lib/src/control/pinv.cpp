@@ -1,5 +1,7 @@
 #include "ibvs/control/pinv.hpp"
 
+#include "ibvs/features/interaction.hpp"
+
 #include <cmath>
 
 namespace ibvs {
@@ -16,7 +18,7 @@ Mat6X pinv(const MatX6& L, double threshold) {
 }
 
 PinvSolver::PinvSolver(Eigen::Index rows)
-    : svd_(rows, 6, Eigen::ComputeThinU | Eigen::ComputeThinV), L_(rows, 6) {}
+    : svd_(rows, 6, Eigen::ComputeThinU | Eigen::ComputeThinV), L_(rows, 6), L_points_(rows, 6) {}
 
 namespace {
 
@@ -151,23 +153,183 @@ bool inverse_spd6(const Mat6& A, Mat6& Ai) {
   return inverse_blocks(A, Ai, trace_Pi);
 }
 
-int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
-  Mat6 A, Ai;
-  Vec6 g;
-  double trace_Pi;
-  normal_equations(L, b, A, g);
+namespace {
+
+/// A^-1 by the same 3x3 blocks, kept factored instead of formed:
+/// A^-1 v = (P^-1 v1 - K y2, y2) with y2 = T^-1 (v2 - K^T v1).
+struct Blocks {
+  Mat3 Pi, K, Ti;
+  double trace_Pi = 0, trace_Ai = 0;
+
+  bool factor(const Mat6& A) {
+    const Mat3 P = A.topLeftCorner<3, 3>(), S = A.bottomRightCorner<3, 3>(), Q = A.topRightCorner<3, 3>();
+    if (!inverse_spd3(P, Pi)) return false;
+    K.noalias() = Pi * Q;
+    Mat3 T;  // upper triangle of S - Q^T K
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) T(i, j) = S(i, j) - Q.col(i).dot(K.col(j));
+    if (!inverse_spd3(T, Ti)) return false;
+    // trace(A^-1) = trace(P^-1 + K T^-1 K^T) + trace(T^-1); row i of K gives (K T^-1 K^T)_ii.
+    trace_Pi = Pi.trace();
+    double q = 0;
+    for (int i = 0; i < 3; ++i) q += K.row(i) * Ti * K.row(i).transpose();
+    trace_Ai = trace_Pi + q + Ti.trace();
+    return true;
+  }
+
+  Vec6 solve(const Vec6& v) const {
+    const Vec3 v1 = v.head<3>();
+    const Vec3 y2 = Ti * (v.tail<3>() - K.transpose() * v1);
+    Vec6 y;
+    y << Pi * v1 - K * y2, y2;
+    return y;
+  }
+};
+
+/// The fast path shared by solve() and solve_points(): x = A^-1 g by blocks, one
+/// refinement step on r(x) = L^T (b - L x), under the bounds explained above.
+template <class Residual>
+bool block_solve(const Mat6& A, const Vec6& g, const Residual& residual, Vec6& x) {
+  Blocks f;
   const double trace_P = A(0, 0) + A(1, 1) + A(2, 2);
-  if (inverse_blocks(A, Ai, trace_Pi) && A.trace() * Ai.trace() * trace_P * trace_Pi <= kBlockCondLimit) {
-    x.noalias() = Ai * g;
-    const Vec6 dx = Ai * residual_normal(L, b, x);  // one refinement step
-    x += dx;
-    if (dx.cwiseAbs().maxCoeff() <= kBlockStepLimit * x.cwiseAbs().maxCoeff()) {
-      used_svd_ = false;
-      used_blocks_ = true;
-      return 6;
-    }
+  if (!f.factor(A) || !(A.trace() * f.trace_Ai * trace_P * f.trace_Pi <= kBlockCondLimit)) return false;
+  x = f.solve(g);
+  const Vec6 dx = f.solve(residual(x));
+  x += dx;
+  return dx.cwiseAbs().maxCoeff() <= kBlockStepLimit * x.cwiseAbs().maxCoeff();
+}
+
+/// Two points at a time, one per lane (GCC/Clang vector types: SSE2 on the
+/// generic target, and the same two-lane order on every target).
+using V2 = double __attribute__((vector_size(16)));
+
+/// The sums of A = L^T L (upper triangle) and g = L^T b for L =
+/// stack_interaction(s, Z), from the closed forms of l_u l_u^T + l_v l_v^T per
+/// point (l_u, l_v its two rows, a = 1/Z, rho = x^2 + y^2): A00 = A11 = a^2,
+/// A01 = A25 = 0, A02 = -x a^2, A03 = -A14 = -a x y, A04 = a (1 + x^2),
+/// A05 = -a y, A12 = -y a^2, A13 = -a (1 + y^2), A15 = a x, A22 = a^2 rho,
+/// A23 = a y (1 + rho), A24 = -a x (1 + rho), A33 = (xy)^2 + (1 + y^2)^2,
+/// A34 = -x y (2 + rho), A35 = -x, A44 = (1 + x^2)^2 + (xy)^2, A45 = -y,
+/// A55 = rho: half the products of the row-by-row sums, the same matrix up to
+/// rounding (tests/unit/test_pinv_fast.cpp). T is double or V2.
+template <class T>
+struct PointSums {
+  T a00{}, a02{}, a03{}, a04{}, a05{}, a12{}, a13{}, a15{}, a22{}, a23{}, a24{}, a33{}, a34{}, a35{}, a44{}, a45{},
+      a55{}, g0{}, g1{}, g2{}, g3{}, g4{}, g5{};
+
+  void add(T x, T y, T a, T eu, T ev) {
+    const T xx = x * x, yy = y * y, xy = x * y, aa = a * a, ax = a * x, ay = a * y, rho = xx + yy;
+    const T px = 1 + xx, py = 1 + yy;
+    a00 += aa, a02 -= x * aa, a03 -= ax * y, a04 += a * px, a05 -= ay;
+    a12 -= y * aa, a13 -= a * py, a15 += ax;
+    a22 += aa * rho, a23 += ay * (1 + rho), a24 -= ax * (1 + rho);
+    a33 += xy * xy + py * py, a34 -= xy * (2 + rho), a35 -= x;
+    a44 += px * px + xy * xy, a45 -= y, a55 += rho;
+    g0 -= a * eu, g1 -= a * ev, g2 += ax * eu + ay * ev;
+    g3 += xy * eu + py * ev, g4 -= px * eu + xy * ev, g5 += y * eu - x * ev;
+  }
+};
+
+/// L^T (b - L x) for L = stack_interaction(s, Z), its entries formed exactly as
+/// interaction_matrix() forms them. T is double or V2.
+template <class T>
+struct PointResidual {
+  T h0{}, h1{}, h2{}, h3{}, h4{}, h5{};
+
+  void add(T px, T py, T iz, T bu, T bv, const Vec6& x) {
+    const T l2u = px * iz, l3u = px * py, l4u = -(1 + px * px);  // row u: -iz, 0, l2u, l3u, l4u, py
+    const T l2v = py * iz, l3v = 1 + py * py, l4v = -px * py;    // row v: 0, -iz, l2v, l3v, l4v, -px
+    const T ru = bu - (-iz * x[0] + l2u * x[2] + l3u * x[3] + l4u * x[4] + py * x[5]);
+    const T rv = bv - (-iz * x[1] + l2v * x[2] + l3v * x[3] + l4v * x[4] - px * x[5]);
+    h0 -= iz * ru, h1 -= iz * rv;
+    h2 += l2u * ru + l2v * rv, h3 += l3u * ru + l3v * rv;
+    h4 += l4u * ru + l4v * rv, h5 += py * ru - px * rv;
+  }
+};
+
+/// Calls f.add(x, y, 1/Z, b_u, b_v, ...) for points 2j and 2j + 1 in the lanes
+/// of `lanes`, and for an odd last point on `tail`.
+template <class Lanes, class Tail, class... Extra>
+void over_points(const VecX& s, const VecX& Z, const VecX& b, Lanes& lanes, Tail& tail, const Extra&... extra) {
+  const Eigen::Index n = Z.size();
+  Eigen::Index i = 0;
+  for (; i + 1 < n; i += 2) {
+    const V2 z{Z[i], Z[i + 1]};
+    lanes.add(V2{s[2 * i], s[2 * i + 2]}, V2{s[2 * i + 1], s[2 * i + 3]}, 1.0 / z, V2{b[2 * i], b[2 * i + 2]},
+              V2{b[2 * i + 1], b[2 * i + 3]}, extra...);
+  }
+  if (i < n) tail.add(s[2 * i], s[2 * i + 1], 1.0 / Z[i], b[2 * i], b[2 * i + 1], extra...);
+}
+
+/// Lane 0 + lane 1, + the odd point's term where there is one (two versions, so
+/// an even count does not pay for adding zeros).
+struct Even {
+  double operator()(V2 v, double) const { return v[0] + v[1]; }
+};
+struct Odd {
+  double operator()(V2 v, double t) const { return (v[0] + v[1]) + t; }
+};
+
+template <class Total>
+void assemble(const PointSums<V2>& p, const PointSums<double>& q, Total t, Mat6& A, Vec6& g) {
+  const double a00 = t(p.a00, q.a00), a03 = t(p.a03, q.a03);
+  A(0, 0) = a00, A(0, 1) = 0, A(0, 2) = t(p.a02, q.a02), A(0, 3) = a03, A(0, 4) = t(p.a04, q.a04),
+  A(0, 5) = t(p.a05, q.a05);
+  A(1, 1) = a00, A(1, 2) = t(p.a12, q.a12), A(1, 3) = t(p.a13, q.a13), A(1, 4) = -a03, A(1, 5) = t(p.a15, q.a15);
+  A(2, 2) = t(p.a22, q.a22), A(2, 3) = t(p.a23, q.a23), A(2, 4) = t(p.a24, q.a24), A(2, 5) = 0;
+  A(3, 3) = t(p.a33, q.a33), A(3, 4) = t(p.a34, q.a34), A(3, 5) = t(p.a35, q.a35);
+  A(4, 4) = t(p.a44, q.a44), A(4, 5) = t(p.a45, q.a45);
+  A(5, 5) = t(p.a55, q.a55);
+  g << t(p.g0, q.g0), t(p.g1, q.g1), t(p.g2, q.g2), t(p.g3, q.g3), t(p.g4, q.g4), t(p.g5, q.g5);
+}
+
+void point_normal_equations(const VecX& s, const VecX& Z, const VecX& b, Mat6& A, Vec6& g) {
+  PointSums<V2> p;
+  PointSums<double> q;
+  over_points(s, Z, b, p, q);
+  if (Z.size() % 2)
+    assemble(p, q, Odd{}, A, g);
+  else
+    assemble(p, q, Even{}, A, g);
+}
+
+template <class Total>
+Vec6 assemble(const PointResidual<V2>& p, const PointResidual<double>& q, Total t) {
+  return Vec6(t(p.h0, q.h0), t(p.h1, q.h1), t(p.h2, q.h2), t(p.h3, q.h3), t(p.h4, q.h4), t(p.h5, q.h5));
+}
+
+Vec6 point_residual_normal(const VecX& s, const VecX& Z, const VecX& b, const Vec6& x) {
+  PointResidual<V2> p;
+  PointResidual<double> q;
+  over_points(s, Z, b, p, q, x);
+  return Z.size() % 2 ? assemble(p, q, Odd{}) : assemble(p, q, Even{});
+}
+
+}  // namespace
+
+int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
+  Mat6 A;
+  Vec6 g;
+  normal_equations(L, b, A, g);
+  if (block_solve(A, g, [&](const Vec6& xi) { return residual_normal(L, b, xi); }, x)) {
+    used_svd_ = false;
+    used_blocks_ = true;
+    return 6;
   }
   return solve_general(L, b, x);
+}
+
+int PinvSolver::solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x) {
+  Mat6 A;
+  Vec6 g;
+  point_normal_equations(s, Z, b, A, g);
+  if (block_solve(A, g, [&](const Vec6& xi) { return point_residual_normal(s, Z, b, xi); }, x)) {
+    used_svd_ = false;
+    used_blocks_ = true;
+    return 6;
+  }
+  stack_interaction(s, Z, L_points_);
+  return solve_general(L_points_, b, x);
 }
 
 int PinvSolver::solve_general(const MatX6& L, const VecX& b, Vec6& x) {

@@ -1,18 +1,27 @@
 #include "ibvs/geometry/se3.hpp"
 
+#include <Eigen/Geometry>
+
 #include "ibvs/geometry/so3.hpp"
 
 namespace ibvs {
 
 SE3 SE3::exp(const Twist& xi) {
-  // R = I + sinc W + mcosc W^2, t = V v with V = I + mcosc W + msinc W^2 (Barfoot, eq. 7.86).
+  // R = I + sinc W + mcosc W^2, t = V v with V = I + mcosc W + msinc W^2 (Barfoot, eq. 7.86),
+  // written out with W^2 = w w^T - |w|^2 I (diagonal as -(sum of the other two squares),
+  // free of cancellation) and W^2 v = w x (w x v): a third of the products of 3x3 matrices.
   const Vec3 v = xi.head<3>();
   const Vec3 w = xi.tail<3>();
   const so3::Coefficients c = so3::coefficients(w.norm());
-  const Mat3 W = so3::hat(w);
-  const Mat3 W2 = W * W;
-  const Mat3 R = Mat3::Identity() + c.sinc * W + c.mcosc * W2;
-  const Vec3 t = v + c.mcosc * (W * v) + c.msinc * (W2 * v);
+  const double x = w.x(), y = w.y(), z = w.z();
+  const double xx = x * x, yy = y * y, zz = z * z, xy = x * y, xz = x * z, yz = y * z;
+  const double sx = c.sinc * x, sy = c.sinc * y, sz = c.sinc * z, m = c.mcosc;
+  Mat3 R;
+  R << 1 - m * (yy + zz), m * xy - sz, m * xz + sy,  //
+      m * xy + sz, 1 - m * (xx + zz), m * yz - sx,   //
+      m * xz - sy, m * yz + sx, 1 - m * (xx + yy);
+  const Vec3 wv = w.cross(v);
+  const Vec3 t = v + c.mcosc * wv + c.msinc * w.cross(wv);
   return {R, t};
 }
 

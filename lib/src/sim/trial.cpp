@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "ibvs/estimation/ziggurat.hpp"
 #include "ibvs/features/interaction.hpp"
 
 namespace ibvs {
@@ -44,44 +45,61 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
 bool Trial::measure() {
   auto& w = ws_;
   const Pinhole& cam = cfg_.camera;
+  // One projection per point serves the visibility test, s_true and the pixels
+  // (the same divisions visible() and project() would each do again).
   for (Eigen::Index i = 0; i < w.n; ++i) {
-    w.X_c.col(i) = cMo_.act(setup_.points.col(i));
-    if (!visible(cam, w.X_c.col(i))) {
-      fail(Status::feature_lost,
-           w.X_c(2, i) > kMinDepth ? fmt::format("point {} left the image at iteration {}", i, k_)
-                                   : fmt::format("point {} went behind the camera at iteration {}", i, k_));
+    const Vec3 X = cMo_.act(setup_.points.col(i));
+    w.X_c.col(i) = X;
+    if (!(X.z() > kMinDepth)) {
+      fail(Status::feature_lost, fmt::format("point {} went behind the camera at iteration {}", i, k_));
       return false;
     }
+    const Vec2 s_i(X.x() / X.z(), X.y() / X.z());
+    const Vec2 uv = cam.to_pixel(s_i);
+    if (!cam.in_image(uv)) {
+      fail(Status::feature_lost, fmt::format("point {} left the image at iteration {}", i, k_));
+      return false;
+    }
+    w.z[i] = X.z();
+    w.s_true.segment<2>(2 * i) = s_i;
+    w.uv.segment<2>(2 * i) = uv;
   }
-  project(w.X_c, w.s_true, w.z);
 
   // Fixed order of draws: per point, pixel noise (u, v), then the outlier test.
+  // The noise normals are the ziggurat's (one 64-bit draw each, a quarter of
+  // the polar method's time; since 2026-12-19, docs/performance.md).
   const NoiseParams& nz = cfg_.noise;
-  for (Eigen::Index i = 0; i < w.n; ++i) {
-    Vec2 uv = cam.to_pixel(w.s_true.segment<2>(2 * i));
-    // One draw per statement: the order of evaluation of constructor
-    // arguments is unspecified (GCC and Clang differ).
-    if (nz.pixel_sigma > 0) {
-      const double nu = rng_.normal();
-      const double nv = rng_.normal();
-      uv += nz.pixel_sigma * Vec2(nu, nv);
-    }
-    if (nz.outlier_probability > 0 && rng_.uniform() < nz.outlier_probability) {
-      const double ou = rng_.uniform(0, cam.width - 1);
-      const double ov = rng_.uniform(0, cam.height - 1);
-      uv = Vec2(ou, ov);
-    }
-    w.uv.segment<2>(2 * i) = uv;
-    w.s.segment<2>(2 * i) = cam.to_normalized(uv);
-  }
-  w.e = w.s - w.s_star;
-  e_norm_ = w.e.norm();
+  const bool noisy = nz.pixel_sigma > 0 || nz.outlier_probability > 0;
+  const ziggurat::Tables& zig = ziggurat::tables();
   double px2 = 0, true2 = 0;
   for (Eigen::Index i = 0; i < w.n; ++i) {
-    px2 += std::pow(cam.fx * w.e[2 * i], 2) + std::pow(cam.fy * w.e[2 * i + 1], 2);
-    true2 += std::pow(cam.fx * (w.s_true[2 * i] - w.s_star[2 * i]), 2) +
-             std::pow(cam.fy * (w.s_true[2 * i + 1] - w.s_star[2 * i + 1]), 2);
+    const Eigen::Index u = 2 * i, v = u + 1;
+    if (noisy) {
+      Vec2 uv = w.uv.segment<2>(u);
+      // One draw per statement: the order of evaluation of constructor
+      // arguments is unspecified (GCC and Clang differ).
+      if (nz.pixel_sigma > 0) {
+        const double nu = ziggurat::normal(rng_, zig);
+        const double nv = ziggurat::normal(rng_, zig);
+        uv += nz.pixel_sigma * Vec2(nu, nv);
+      }
+      if (nz.outlier_probability > 0 && rng_.uniform() < nz.outlier_probability) {
+        const double ou = rng_.uniform(0, cam.width - 1);
+        const double ov = rng_.uniform(0, cam.height - 1);
+        uv = Vec2(ou, ov);
+      }
+      w.uv.segment<2>(u) = uv;
+    }
+    w.s[u] = (w.uv[u] - cam.cx) / cam.fx;  // Pinhole::to_normalized
+    w.s[v] = (w.uv[v] - cam.cy) / cam.fy;
+    w.e[u] = w.s[u] - w.s_star[u];
+    w.e[v] = w.s[v] - w.s_star[v];
+    const double pu = cam.fx * w.e[u], pv = cam.fy * w.e[v];
+    const double tu = cam.fx * (w.s_true[u] - w.s_star[u]), tv = cam.fy * (w.s_true[v] - w.s_star[v]);
+    px2 += pu * pu + pv * pv;
+    true2 += tu * tu + tv * tv;
   }
+  e_norm_ = w.e.norm();
   e_norm_px_ = std::sqrt(px2);
   e_true_px_ = std::sqrt(true2);
   return true;
@@ -102,32 +120,37 @@ Status Trial::step(TraceSink* sink) {
     }
   }
 
+  // L_hat, and x = pinv(L_hat) e: from the points' closed forms where L_hat is
+  // one point's matrix per point (current, desired), else from the matrix.
   const MatX6* L_hat = &w.L_star;
+  Vec6 Le;
   switch (cfg_.control.interaction) {
-    case Interaction::current:
-      stack_interaction(w.s, w.zhat, w.L);
+    case Interaction::current:  // w.L itself is formed only if asked for (interaction_used())
       L_hat = &w.L;
+      L_pending_ = true;
+      w.pinv.solve_points(w.s, w.zhat, w.e, Le);
       break;
     case Interaction::mean:
       stack_interaction(w.s, w.zhat, w.L);
+      L_pending_ = false;
       w.L_mean = 0.5 * (w.L + w.L_star);
       L_hat = &w.L_mean;
+      w.pinv.solve(w.L_mean, w.e, Le);
       break;
-    case Interaction::desired: break;
+    case Interaction::desired: w.pinv.solve_points(w.s_star, w.z_star, w.e, Le); break;
   }
   L_used_ = L_hat;
   if (k_ == 0) e0_ = e_norm_;
   if (cfg_.control.law == ControlLaw::large_projection) {
-    gain_ = large_projection(*L_hat);
+    gain_ = large_projection(interaction_used(), Le);
   } else {
-    gain_ = control_velocity(cfg_.control, *L_hat, w.e, w.pinv, v_);
+    gain_ = control_law(cfg_.control, Le, v_);
     null_norm_ = 0;
   }
   if (!v_.allFinite()) {
     fail(Status::diverged, fmt::format("non-finite velocity at iteration {}", k_));
     return status_;
   }
-  excitation_ = ibvs::excitation(w.s, v_);
 
   ++rows_;
   last_ = {e_norm_, e_norm_px_, e_true_px_, depth_error_pct()};
@@ -145,25 +168,24 @@ Status Trial::step(TraceSink* sink) {
     Twist v_exec = v_;
     const NoiseParams& nz = cfg_.noise;
     if (nz.velocity_sigma_v > 0)
-      for (int j = 0; j < 3; ++j) v_exec[j] += nz.velocity_sigma_v * rng_.normal();
+      for (int j = 0; j < 3; ++j) v_exec[j] += nz.velocity_sigma_v * ziggurat::normal(rng_);
     if (nz.velocity_sigma_w > 0)
-      for (int j = 3; j < 6; ++j) v_exec[j] += nz.velocity_sigma_w * rng_.normal();
+      for (int j = 3; j < 6; ++j) v_exec[j] += nz.velocity_sigma_w * ziggurat::normal(rng_);
     const double dt = cfg_.control.dt;
     const SE3 cprevMc = SE3::exp(v_exec * dt);
-    cMo_ = cprevMc.inverse() * cMo_;
+    const SE3 cMcprev = cprevMc.inverse();
+    cMo_ = cMcprev * cMo_;
     path_ += cprevMc.translation().norm();
-    cMc_prev_ = (v_exec == v_) ? cprevMc.inverse() : SE3::exp(v_ * dt).inverse();  // commanded motion
+    cMc_prev_ = (v_exec == v_) ? cMcprev : SE3::exp(v_ * dt).inverse();  // commanded motion
     v_prev_ = v_;
     ++k_;
   }
   return status_;
 }
 
-double Trial::large_projection(const MatX6& L_hat) {
+double Trial::large_projection(const MatX6& L_hat, const Vec6& Le) {
   auto& w = ws_;
   const ControlParams& p = cfg_.control;
-  Vec6 Le;
-  w.pinv.solve(L_hat, w.e, Le);
   const double lambda = p.adaptive ? (*p.adaptive)(Le.cwiseAbs().maxCoeff()) : p.gain;
   const NormTask task = norm_task(L_hat, w.e);
   const double sw = task.defined && e0_ > 0
@@ -190,9 +212,19 @@ double Trial::large_projection(const MatX6& L_hat) {
   return lambda;
 }
 
-double Trial::interaction_condition() const {
-  return L_used_ ? condition_number(*L_used_) : std::numeric_limits<double>::quiet_NaN();
+const MatX6& Trial::interaction_used() const {
+  if (L_pending_) {
+    stack_interaction(ws_.s, ws_.zhat, ws_.L);
+    L_pending_ = false;
+  }
+  return L_used_ ? *L_used_ : ws_.L_star;
 }
+
+double Trial::interaction_condition() const {
+  return L_used_ ? condition_number(interaction_used()) : std::numeric_limits<double>::quiet_NaN();
+}
+
+double Trial::excitation() const { return ibvs::excitation(ws_.s, v_); }
 
 std::pair<double, double> Trial::depth_error_pct() const {
   double sum = 0, mx = 0;

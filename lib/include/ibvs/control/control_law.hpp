@@ -40,6 +40,10 @@ struct ControlParams {
 /// Returns the factor applied (1 when nothing was saturated).
 double saturate(Twist& v, double vmax, double wmax);
 
+/// The classic law from x = pinv(L_hat) e: v = -lambda(|x|_inf) x, then saturation.
+/// Returns the gain used.
+double control_law(const ControlParams& p, const Vec6& Le, Twist& v);
+
 /// Control law on a prepared L_hat: v = -lambda(|pinv(L) e|_inf) pinv(L) e, then saturation.
 /// Returns the gain used.
 double control_velocity(const ControlParams& p, const MatX6& L_hat, const VecX& e, PinvSolver& pinv,

@@ -49,6 +49,12 @@ class PinvSolver {
 
   /// x = pinv(L) b. Returns the rank used (6 on the fast paths).
   int solve(const MatX6& L, const VecX& b, Vec6& x);
+  /// x = pinv(L) b for the point-feature matrix L = stack_interaction(s, Z),
+  /// without reading L: L^T L and L^T b from their closed forms in (x, y, 1/Z)
+  /// (half the products), then solve()'s block path and refinement (the
+  /// residual on L's own entries). Falls back to solve_general() on L, formed
+  /// then. Equal to solve() on that L up to rounding.
+  int solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x);
   /// The same by Cholesky of L^T L under the same certificate, else the SVD.
   int solve_general(const MatX6& L, const VecX& b, Vec6& x);
   /// Whether the last solve needed the SVD (L near rank-deficient).
@@ -61,6 +67,7 @@ class PinvSolver {
 
   Eigen::JacobiSVD<MatX> svd_;  // thin U/V need a dynamic column count
   MatX L_;
+  MatX6 L_points_;  // solve_points()' L, formed only on its fallback
   bool used_svd_ = false;
   bool used_blocks_ = false;
 };

@@ -89,12 +89,18 @@ class Trial {
   double gain() const { return gain_; }
   /// min_i |Omega_i(v)|^2 of the commanded twist: the depth excitation (m^2/s^2,
   /// control/active_estimation.hpp); |z| the null-space (active) part of v.
-  double excitation() const { return excitation_; }
+  /// Computed on demand from this row's s and v, so only traces pay for it.
+  double excitation() const;
   double null_velocity_norm() const { return null_norm_; }
   /// cond_2 of the interaction matrix the control law used at this iteration
   /// (L, L* or their mean, by control.interaction); NaN before the first one.
   /// Computed on demand (a 6x6 eigenvalue problem), so only traces pay for it.
   double interaction_condition() const;
+  /// L_hat the control law used at this iteration (the workspace's L, L* or
+  /// their mean; L* before the first). With control.interaction "current" the
+  /// law solves from the points (PinvSolver::solve_points) and L is formed here,
+  /// on demand, from this row's s and depths.
+  const MatX6& interaction_used() const;
   const Twist& velocity() const { return v_; }
   const SE3& cMo() const { return cMo_; }
   const Config& config() const { return cfg_; }
@@ -115,8 +121,8 @@ class Trial {
 
  private:
   bool measure();
-  /// v_ from the large projection law plus the active term; returns the gain.
-  double large_projection(const MatX6& L_hat);
+  /// v_ from the large projection law plus the active term, Le = pinv(L_hat) e; returns the gain.
+  double large_projection(const MatX6& L_hat, const Vec6& Le);
   void fail(Status s, std::string why) { status_ = s, reason_ = std::move(why); }
 
   const Config& cfg_;
@@ -130,8 +136,9 @@ class Trial {
   int k_ = 0;
   int rows_ = 0;
   double e_norm_ = 0, e_norm_px_ = 0, e_true_px_ = 0, e0_ = 0, gain_ = 0, path_ = 0;
-  double excitation_ = 0, null_norm_ = 0;
+  double null_norm_ = 0;
   const MatX6* L_used_ = nullptr;     // the workspace matrix the law read at this iteration
+  mutable bool L_pending_ = false;    // L_used_ is ws_.L, not formed yet
   Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
   RowSummary last_;
   Status status_ = Status::running;
