@@ -34,6 +34,10 @@ target_compile_options(ibvs_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
                                               -Wold-style-cast -Wcast-align -Woverloaded-virtual
                                               -Wimplicit-fallthrough
                                               -Wno-missing-field-initializers)  # key tables list only what they set
+# Math functions need not set errno (nothing reads it after sqrt or log): sqrt
+# becomes one instruction instead of a call guarded for negative arguments.
+# Values are unchanged (no reassociation, no contraction).
+target_compile_options(ibvs_options INTERFACE -fno-math-errno)
 # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string (GCC bug 105329).
 target_compile_options(ibvs_options INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(IBVS_WERROR)

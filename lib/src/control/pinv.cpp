@@ -18,13 +18,14 @@ Mat6X pinv(const MatX6& L, double threshold) {
 }
 
 PinvSolver::PinvSolver(Eigen::Index rows)
-    : svd_(rows, 6, Eigen::ComputeThinU | Eigen::ComputeThinV), L_(rows, 6), L_points_(rows, 6) {}
+    : svd_(rows, 6, Eigen::ComputeThinU | Eigen::ComputeThinV), L_(rows, 6), L_points_(rows, 6), iz_(rows / 2) {}
 
 namespace {
 
 /// Inverse of a symmetric 3x3 matrix (upper triangle read) by cofactors, with
 /// its leading principal minors m00, m00 m11 - m01^2 and det checked positive.
-bool inverse_spd3(const Mat3& M, Mat3& Mi) {
+template <class M3>
+bool inverse_spd3(const M3& M, Mat3& Mi) {
   const double c00 = M(1, 1) * M(2, 2) - M(1, 2) * M(1, 2);
   const double c01 = M(0, 2) * M(1, 2) - M(0, 1) * M(2, 2);
   const double c02 = M(0, 1) * M(1, 2) - M(0, 2) * M(1, 1);
@@ -162,18 +163,20 @@ struct Blocks {
   double trace_Pi = 0, trace_Ai = 0;
 
   bool factor(const Mat6& A) {
-    const Mat3 P = A.topLeftCorner<3, 3>(), S = A.bottomRightCorner<3, 3>(), Q = A.topRightCorner<3, 3>();
-    if (!inverse_spd3(P, Pi)) return false;
+    const auto Q = A.topRightCorner<3, 3>();  // blocks read in place: no copies
+    if (!inverse_spd3(A.topLeftCorner<3, 3>(), Pi)) return false;
     K.noalias() = Pi * Q;
     Mat3 T;  // upper triangle of S - Q^T K
     for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) T(i, j) = S(i, j) - Q.col(i).dot(K.col(j));
+      for (int j = i; j < 3; ++j) T(i, j) = A(3 + i, 3 + j) - Q.col(i).dot(K.col(j));
     if (!inverse_spd3(T, Ti)) return false;
-    // trace(A^-1) = trace(P^-1 + K T^-1 K^T) + trace(T^-1); row i of K gives (K T^-1 K^T)_ii.
-    trace_Pi = Pi.trace();
-    double q = 0;
-    for (int i = 0; i < 3; ++i) q += K.row(i) * Ti * K.row(i).transpose();
-    trace_Ai = trace_Pi + q + Ti.trace();
+    // trace(A^-1) = trace(P^-1 + K T^-1 K^T) + trace(T^-1), and trace(K T^-1 K^T) =
+    // sum_ab T^-1_ab (K^T K)_ab (both symmetric: the diagonal once, the rest twice).
+    trace_Pi = Pi(0, 0) + Pi(1, 1) + Pi(2, 2);
+    const Vec3 k0 = K.col(0), k1 = K.col(1), k2 = K.col(2);
+    const double q = Ti(0, 0) * k0.squaredNorm() + Ti(1, 1) * k1.squaredNorm() + Ti(2, 2) * k2.squaredNorm() +
+                     2 * (Ti(0, 1) * k0.dot(k1) + Ti(0, 2) * k0.dot(k2) + Ti(1, 2) * k1.dot(k2));
+    trace_Ai = trace_Pi + q + (Ti(0, 0) + Ti(1, 1) + Ti(2, 2));
     return true;
   }
 
@@ -248,17 +251,15 @@ struct PointResidual {
 };
 
 /// Calls f.add(x, y, 1/Z, b_u, b_v, ...) for points 2j and 2j + 1 in the lanes
-/// of `lanes`, and for an odd last point on `tail`.
+/// of `lanes`, and for an odd last point on `tail` (iz = 1/Z, taken once for both passes).
 template <class Lanes, class Tail, class... Extra>
-void over_points(const VecX& s, const VecX& Z, const VecX& b, Lanes& lanes, Tail& tail, const Extra&... extra) {
-  const Eigen::Index n = Z.size();
+void over_points(const VecX& s, const VecX& iz, const VecX& b, Lanes& lanes, Tail& tail, const Extra&... extra) {
+  const Eigen::Index n = iz.size();
   Eigen::Index i = 0;
-  for (; i + 1 < n; i += 2) {
-    const V2 z{Z[i], Z[i + 1]};
-    lanes.add(V2{s[2 * i], s[2 * i + 2]}, V2{s[2 * i + 1], s[2 * i + 3]}, 1.0 / z, V2{b[2 * i], b[2 * i + 2]},
-              V2{b[2 * i + 1], b[2 * i + 3]}, extra...);
-  }
-  if (i < n) tail.add(s[2 * i], s[2 * i + 1], 1.0 / Z[i], b[2 * i], b[2 * i + 1], extra...);
+  for (; i + 1 < n; i += 2)
+    lanes.add(V2{s[2 * i], s[2 * i + 2]}, V2{s[2 * i + 1], s[2 * i + 3]}, V2{iz[i], iz[i + 1]},
+              V2{b[2 * i], b[2 * i + 2]}, V2{b[2 * i + 1], b[2 * i + 3]}, extra...);
+  if (i < n) tail.add(s[2 * i], s[2 * i + 1], iz[i], b[2 * i], b[2 * i + 1], extra...);
 }
 
 /// Lane 0 + lane 1, + the odd point's term where there is one (two versions, so
@@ -283,11 +284,11 @@ void assemble(const PointSums<V2>& p, const PointSums<double>& q, Total t, Mat6&
   g << t(p.g0, q.g0), t(p.g1, q.g1), t(p.g2, q.g2), t(p.g3, q.g3), t(p.g4, q.g4), t(p.g5, q.g5);
 }
 
-void point_normal_equations(const VecX& s, const VecX& Z, const VecX& b, Mat6& A, Vec6& g) {
+void point_normal_equations(const VecX& s, const VecX& iz, const VecX& b, Mat6& A, Vec6& g) {
   PointSums<V2> p;
   PointSums<double> q;
-  over_points(s, Z, b, p, q);
-  if (Z.size() % 2)
+  over_points(s, iz, b, p, q);
+  if (iz.size() % 2)
     assemble(p, q, Odd{}, A, g);
   else
     assemble(p, q, Even{}, A, g);
@@ -298,11 +299,11 @@ Vec6 assemble(const PointResidual<V2>& p, const PointResidual<double>& q, Total 
   return Vec6(t(p.h0, q.h0), t(p.h1, q.h1), t(p.h2, q.h2), t(p.h3, q.h3), t(p.h4, q.h4), t(p.h5, q.h5));
 }
 
-Vec6 point_residual_normal(const VecX& s, const VecX& Z, const VecX& b, const Vec6& x) {
+Vec6 point_residual_normal(const VecX& s, const VecX& iz, const VecX& b, const Vec6& x) {
   PointResidual<V2> p;
   PointResidual<double> q;
-  over_points(s, Z, b, p, q, x);
-  return Z.size() % 2 ? assemble(p, q, Odd{}) : assemble(p, q, Even{});
+  over_points(s, iz, b, p, q, x);
+  return iz.size() % 2 ? assemble(p, q, Odd{}) : assemble(p, q, Even{});
 }
 
 }  // namespace
@@ -322,8 +323,9 @@ int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
 int PinvSolver::solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x) {
   Mat6 A;
   Vec6 g;
-  point_normal_equations(s, Z, b, A, g);
-  if (block_solve(A, g, [&](const Vec6& xi) { return point_residual_normal(s, Z, b, xi); }, x)) {
+  iz_ = Z.cwiseInverse();  // 1 / Z[i], as interaction_matrix() takes it (no allocation: sized at construction)
+  point_normal_equations(s, iz_, b, A, g);
+  if (block_solve(A, g, [&](const Vec6& xi) { return point_residual_normal(s, iz_, b, xi); }, x)) {
     used_svd_ = false;
     used_blocks_ = true;
     return 6;

@@ -17,8 +17,9 @@ namespace {
 
 constexpr std::uint64_t kDouble = sizeof(double);
 /// Doubles per point in a Workspace, rounded up: X_c 3, s_true, uv, s, e, s_star 2 each,
-/// z, z_star, zhat, zstd 1 each, L, L*, L_mean 12 each, the pseudo-inverse's SVD and
-/// copy of L about 48 (thin U, its QR preconditioner, L_), the trial's points 3.
+/// z, z_star, zhat, zstd, depth_err, unc 1 each, L, L*, L_mean 12 each, the pseudo-inverse's
+/// SVD and copies of L about 61 (thin U, its QR preconditioner, L_, L_points_, 1/Z), the
+/// trial's points 3: 119.
 constexpr std::uint64_t kDoublesPerPoint = 128;
 /// A double's longest shortest-round-trip form ("-2.2250738585072014e-308") and its comma.
 constexpr std::uint64_t kFieldBytes = 25;

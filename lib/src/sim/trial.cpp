@@ -25,7 +25,7 @@ std::string_view to_string(Status s) {
 Workspace::Workspace(const Config& c)
     : n(c.points.cols()),
       X_c(3, n),
-      s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(2 * n), s_star(2 * n), z_star(n), zhat(n), zstd(n), unc(n),
+      s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(2 * n), s_star(2 * n), z_star(n), zhat(n), zstd(n), depth_err(n), unc(n),
       L(2 * n, 6), L_star(2 * n, 6), L_mean(2 * n, 6),
       pinv(2 * n),
       estimator(c.make_estimator(EstimatorSetup{c.camera, n, c.noise.pixel_sigma, c.control.dt,
@@ -229,7 +229,7 @@ double Trial::excitation() const { return ibvs::excitation(ws_.s, v_); }
 std::pair<double, double> Trial::depth_error_pct() const {
   double sum = 0, mx = 0;
   for (Eigen::Index i = 0; i < ws_.n; ++i) {
-    const double err = 100.0 * std::abs(ws_.zhat[i] - ws_.z[i]) / ws_.z[i];
+    const double err = ws_.depth_err[i] = 100.0 * std::abs(ws_.zhat[i] - ws_.z[i]) / ws_.z[i];
     sum += err;
     mx = std::max(mx, err);
   }

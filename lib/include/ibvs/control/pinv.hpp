@@ -68,6 +68,7 @@ class PinvSolver {
   Eigen::JacobiSVD<MatX> svd_;  // thin U/V need a dynamic column count
   MatX L_;
   MatX6 L_points_;  // solve_points()' L, formed only on its fallback
+  VecX iz_;         // solve_points()' 1 / Z
   bool used_svd_ = false;
   bool used_blocks_ = false;
 };

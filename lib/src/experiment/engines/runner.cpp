@@ -77,9 +77,8 @@ std::optional<int> DepthMetrics::settle(double pct) const {
 
 void RowObserver::row(const Trial& t) {
   const Workspace& w = t.workspace();
-  double sum = 0;
-  for (Eigen::Index i = 0; i < w.n; ++i) sum += err_[i] = 100.0 * std::abs(w.zhat[i] - w.z[i]) / w.z[i];
-  const double mean = w.n ? sum / static_cast<double>(w.n) : 0.0;
+  err_ = w.depth_err;  // this row's, with their mean in last_row()
+  const double mean = t.last_row().depth_error_pct.first;
   sum_mean_ += mean;
   metrics_.add(t.k(), mean, w.zhat, w.z, w.zstd);
   if (rows_++ == 0) first_px_ = t.error_norm_px();
