@@ -14,10 +14,12 @@
 #include <limits>
 #include <string_view>
 
+
 namespace ibvs::gpf_kernels {
 namespace {
 
 #define IBVS_INLINE [[gnu::always_inline]] inline
+#define IBVS_LAMBDA_INLINE __attribute__((always_inline))
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
@@ -157,6 +159,9 @@ IBVS_INLINE V2 exp_body2(V2 x0) {
 /// AVX2, so the ABI change -Wpsabi warns about never applies: -Wno-psabi).
 typedef double V4 __attribute__((vector_size(32)));
 typedef unsigned long long U4 __attribute__((vector_size(32)));
+/// Eight doubles: the AVX-512 path's exp.
+typedef double V8 __attribute__((vector_size(64)));
+typedef unsigned long long U8 __attribute__((vector_size(64)));
 template <class V>
 struct Lanes;
 template <>
@@ -168,6 +173,11 @@ template <>
 struct Lanes<V4> {
   using U = U4;
   [[gnu::always_inline]] static V4 splat(double x) { return V4{x, x, x, x}; }
+};
+template <>
+struct Lanes<V8> {
+  using U = U8;
+  [[gnu::always_inline]] static V8 splat(double x) { return V8{x, x, x, x, x, x, x, x}; }
 };
 template <class V>
 IBVS_INLINE V vsplat(double x) { return Lanes<V>::splat(x); }
@@ -292,10 +302,70 @@ IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1,
   }
 }
 
+/// weights_sums for M >= 4 on AVX2 (E = 4) and AVX-512 (E = 8): the weights first, E at a
+/// time by vexp (on AVX-512 the plain loop, which GCC vectorizes 8 wide itself), then
+/// their terms four at a time into one 4-lane accumulator per sum, whose lanes are the
+/// partial sums p0 .. p3 of the order above (element j into lane j mod 4): the generic
+/// path's bits, with wider additions.
+template <bool kAll, int E>
+IBVS_INLINE void weights_sums_wide(const double* lw, const double* d0, const double* d1, const double* d2, long M,
+                                   double mx, double a, double* w, double* res) {
+  constexpr int K = kAll ? kTerms : 2;
+  const long n4 = M / 4 * 4, n2 = M / 2 * 2;
+  if constexpr (E == 8) {
+    for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
+  } else {
+    long j = 0;
+    for (; j + 4 <= n2; j += 4) vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
+    for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+  }
+  V4 acc[K], T[K];
+  const auto quad = [&](long j, V4* t) IBVS_LAMBDA_INLINE {
+    const V4 wv = vload<V4>(w + j);
+    if constexpr (kAll) {
+      moment_terms(wv, vload<V4>(d0 + j), vload<V4>(d1 + j), vload<V4>(d2 + j), t);
+    } else {
+      t[kW] = wv;
+      t[kW2] = wv * wv;
+    }
+  };
+  quad(0, acc);
+  for (long j = 4; j < n4; j += 4) {
+    quad(j, T);
+    for (int i = 0; i < K; ++i) acc[i] += T[i];
+  }
+  double A0[K], A1[K];
+  for (int i = 0; i < K; ++i) {
+    double l[4];
+    std::memcpy(l, &acc[i], sizeof l);
+    A0[i] = l[0] + l[2];
+    A1[i] = l[1] + l[3];
+  }
+  if (n2 > n4) {
+    V2 P[K];
+    pair_terms<kAll>(w, d0, d1, d2, n4, P);
+    for (int i = 0; i < K; ++i) {
+      double l[2];
+      std::memcpy(l, &P[i], sizeof l);
+      A0[i] += l[0];
+      A1[i] += l[1];
+    }
+  }
+  for (int i = 0; i < K; ++i) res[i] = A0[i] + A1[i];
+  if (M > n2) {
+    double u[K];
+    terms<kAll>(lw, d0, d1, d2, M - 1, mx, a, true, w, u);
+    add<K>(res, u);
+  }
+}
+
 template <bool kAll, int kExpW>
 IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* d1, const double* d2, long M,
                               double mx, double a, double* w, double* res) {
   constexpr int K = kAll ? kTerms : 2;
+  if constexpr (kExpW >= 4) {
+    if (M >= 4) return weights_sums_wide<kAll, kExpW>(lw, d0, d1, d2, M, mx, a, w, res);
+  }
   const long n4 = M / 4 * 4, n2 = M / 2 * 2;
   double t[K], u[K];
   if (n2 == 0) {
@@ -307,19 +377,9 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
     terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
     add<K>(res, t);
   } else {
-    // Weights first, then the sums. kExpW lanes at a time by vexp, each lane
-    // exp_body's operations: 2 in the generic build, 4 on AVX2, where GCC leaves the
-    // plain loop scalar; 0, the plain loop, on AVX-512, which GCC vectorizes 8 wide.
-    if constexpr (kExpW == 2) {
-      for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
-    } else if constexpr (kExpW == 4) {
-      long j = 0;
-      for (; j + 4 <= n2; j += 4)
-        vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
-      for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
-    } else {
-      for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
-    }
+    // Weights first, two lanes at a time by exp_body2, then the sums (the generic
+    // path; the wide paths reach here only for M < 4).
+    for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
     // Eigen's two packets as two 2-lane accumulators per sum: A holds (p0, p1),
     // B (p2, p3). Lane-wise these are the same operations as four scalar partial
     // sums, but the generic (SSE2) build runs them two at a time.
@@ -478,7 +538,7 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 #define IBVS_X86 1
 IBVS_KERNELS(generic, , true, 2)
 IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4)
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 0)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8)
 #else
 IBVS_KERNELS(generic, , true, 2)
 #endif
