@@ -192,7 +192,10 @@ class Gpf final : public DepthEstimator {
   /// Returns max lw_ and its first index in best.
   double sample(const Mat3& L, const Vec3& m, const Vec2& s, Rng& rng, long& best) {
     const Eigen::Index M = p_.particles;
-    ziggurat::fill_normal(rng, normals_.data(), 3 * M);
+    // The normals' stream is keyed by two words of the trial's Rng (docs/gpf-kernels.md).
+    const std::uint64_t k0 = rng.bits();
+    const std::uint64_t k1 = rng.bits();
+    K_.normals(k0, k1, normals_.data(), 3 * M);
     const gpf_kernels::Sample q{L(0, 0), L(1, 0), L(1, 1), L(2, 0), L(2, 1), L(2, 2), m[0], m[1], m[2],
                                 s.x(),   s.y(),   cam_.fx / sigma_px_, cam_.fy / sigma_px_, kMinDepth};
     const bool cart = p_.common.param == Param::cartesian;

@@ -9,6 +9,7 @@
 #include "gpf_kernels.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -492,6 +493,177 @@ IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const
   }
 }
 
+// ---- The particles' normals (docs/gpf-kernels.md, "The normal stream") ----
+// Sixteen fixed lanes, each a xoshiro128++ generator (Blackman & Vigna 2018) keyed
+// by the fill's two words through the splitmix64 finalizer; Box-Muller in single
+// precision on every lane, its log, sqrt, sin and cos written out as +, -, *, /
+// and bit moves, then widened to double (exactly). The 16-lane types are lowered
+// by the compiler to 2 x 8 lanes on AVX2 and 4 x 4 on SSE2: the same operations
+// per lane, so every path gives the same bits.
+typedef float F16 __attribute__((vector_size(64)));
+typedef std::uint32_t W16 __attribute__((vector_size(64)));
+typedef std::int32_t I16 __attribute__((vector_size(64)));
+typedef float F8 __attribute__((vector_size(32)));
+constexpr int kLanes = 16;
+
+IBVS_INLINE F16 fsplat(float x) { return F16{x, x, x, x, x, x, x, x, x, x, x, x, x, x, x, x}; }
+IBVS_INLINE W16 wsplat(std::uint32_t x) { return W16{x, x, x, x, x, x, x, x, x, x, x, x, x, x, x, x}; }
+IBVS_INLINE W16 rotl16(W16 x, int k) { return (x << k) | (x >> (32 - k)); }
+IBVS_INLINE F16 fselect(W16 m, F16 a, F16 b) { return bitcast<F16>((m & bitcast<W16>(a)) | (~m & bitcast<W16>(b))); }
+
+/// The splitmix64 output function (Steele, Lea & Flood 2014, Stafford's "Mix13"
+/// constants): a bijection of 64 bits whose outputs for consecutive inputs look independent.
+IBVS_INLINE std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+struct Xoshiro16 {
+  W16 s0, s1, s2, s3;
+};
+
+/// Lane l's 128-bit state: mix64(key0 + (2 l + 1) gamma) and mix64(key1 + (2 l + 2) gamma),
+/// gamma = 2^64 / golden ratio (odd), so distinct lanes get distinct inputs. An all-zero
+/// state would stay zero: it is nudged (one key pair in 2^128 per lane).
+IBVS_INLINE Xoshiro16 seed16(std::uint64_t key0, std::uint64_t key1) {
+  constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ULL;
+  std::uint32_t w[4][kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    const std::uint64_t a = mix64(key0 + std::uint64_t(2 * l + 1) * kGamma);
+    const std::uint64_t b = mix64(key1 + std::uint64_t(2 * l + 2) * kGamma);
+    w[0][l] = std::uint32_t(a), w[1][l] = std::uint32_t(a >> 32);
+    w[2][l] = std::uint32_t(b), w[3][l] = std::uint32_t(b >> 32);
+    if ((a | b) == 0) w[0][l] = 1;
+  }
+  Xoshiro16 g;
+  std::memcpy(&g.s0, w[0], sizeof g.s0);
+  std::memcpy(&g.s1, w[1], sizeof g.s1);
+  std::memcpy(&g.s2, w[2], sizeof g.s2);
+  std::memcpy(&g.s3, w[3], sizeof g.s3);
+  return g;
+}
+
+/// One 32-bit word per lane: xoshiro128++'s output rotl(s0 + s3, 7) + s0, then its step.
+IBVS_INLINE W16 next16(Xoshiro16& g) {
+  const W16 out = rotl16(g.s0 + g.s3, 7) + g.s0;
+  const W16 t = g.s1 << 9;
+  g.s2 ^= g.s0;
+  g.s3 ^= g.s1;
+  g.s1 ^= g.s2;
+  g.s0 ^= g.s3;
+  g.s2 ^= t;
+  g.s3 = rotl16(g.s3, 11);
+  return out;
+}
+
+constexpr std::uint32_t kFloatOne = 0x3f800000u;  // bits of 1.0f
+constexpr std::uint32_t kFloatSign = 0x80000000u;
+
+/// log(u) for u in (0, 1]: u = m 2^e with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s),
+/// s = (m - 1) / (m + 1), |s| <= 0.1716, by its series 2 s (1 + s^2/3 + ... + s^8/9)
+/// (truncation 7e-10, below float's 6e-8); e log 2 in two parts (Cody & Waite), the first exact.
+IBVS_INLINE F16 log16(F16 u) {
+  const W16 ub = bitcast<W16>(u);
+  F16 m = bitcast<F16>((ub & wsplat(0x007fffffu)) | wsplat(kFloatOne));
+  F16 e = __builtin_convertvector(bitcast<I16>(ub >> 23) - 127, F16);
+  const W16 big = bitcast<W16>(m > fsplat(1.41421356f));
+  m = fselect(big, fsplat(0.5f) * m, m);
+  e = fselect(big, e + fsplat(1.0f), e);
+  const F16 s = (m - fsplat(1.0f)) / (m + fsplat(1.0f));
+  const F16 z = s * s;
+  F16 p = fsplat(1.0f / 9);
+  p = p * z + fsplat(1.0f / 7);
+  p = p * z + fsplat(1.0f / 5);
+  p = p * z + fsplat(1.0f / 3);
+  p = p * z + fsplat(1.0f);
+  const F16 lm = (fsplat(2.0f) * s) * p;
+  return e * fsplat(0.693359375f) + (e * fsplat(-2.12194440e-4f) + lm);
+}
+
+/// sqrt(y) for y in [0, 45] by +, -, * only (GCC and Clang have no portable vector
+/// sqrt): 1/sqrt(y) from the halved exponent bits (Lomont's constant, within 3.5 %),
+/// three Newton steps x (3/2 - (y/2) x^2) (error 3.5e-2 -> 1.8e-3 -> 5e-6 -> 4e-11,
+/// below rounding), times y. y = +0 gives 0.
+IBVS_INLINE F16 sqrt16(F16 y) {
+  F16 x = bitcast<F16>(wsplat(0x5f375a86u) - (bitcast<W16>(y) >> 1));
+  const F16 h = fsplat(0.5f) * y;
+  for (int i = 0; i < 3; ++i) x = x * (fsplat(1.5f) - h * (x * x));
+  return y * x;
+}
+
+/// n! as a float (exact up to 13!).
+constexpr float ffact(int n) { return n <= 1 ? 1.0f : float(n) * ffact(n - 1); }
+
+/// sin t and cos t for t in [0, pi/4] by their Taylor series to t^9 / t^10
+/// (truncation 2e-9 / 1e-10), Horner in t^2.
+IBVS_INLINE void sincos16(F16 t, F16& s, F16& c) {
+  const F16 t2 = t * t;
+  F16 p = fsplat(1.0f / ffact(9));
+  p = p * t2 + fsplat(-1.0f / ffact(7));
+  p = p * t2 + fsplat(1.0f / ffact(5));
+  p = p * t2 + fsplat(-1.0f / ffact(3));
+  p = p * t2 + fsplat(1.0f);
+  s = t * p;
+  F16 q = fsplat(-1.0f / ffact(10));
+  q = q * t2 + fsplat(1.0f / ffact(8));
+  q = q * t2 + fsplat(-1.0f / ffact(6));
+  q = q * t2 + fsplat(1.0f / ffact(4));
+  q = q * t2 + fsplat(-1.0f / ffact(2));
+  c = q * t2 + fsplat(1.0f);
+}
+
+/// Box-Muller (1958) on 16 lanes from two words a, b per lane: the radius sqrt(-2 log u),
+/// u = (a >> 1) 2^-31 + 2^-32 in (0, 1] (|x| <= 6.7); the angle t = (pi/4) f, f in [0, 1)
+/// from bits 6..28 of b, then (cos t, sin t) swapped by bit 31 (the reflection in the
+/// diagonal) and each sign set by bits 30 and 29 (the reflections in the axes): a
+/// uniform angle on the whole circle.
+IBVS_INLINE void box_muller16(W16 a, W16 b, F16& x, F16& y) {
+  const F16 u = __builtin_convertvector(bitcast<I16>(a >> 1), F16) * fsplat(0x1p-31f) + fsplat(0x1p-32f);
+  // -2 log u >= 0; + 0 turns log 1 = 0 into +0, whose bits sqrt16 expects.
+  const F16 r = sqrt16(fsplat(-2.0f) * log16(u) + fsplat(0.0f));
+  const F16 f = bitcast<F16>(((b << 3) >> 9) | wsplat(kFloatOne)) - fsplat(1.0f);
+  F16 s, c;
+  sincos16(fsplat(0.785398163f) * f, s, c);
+  const W16 swap = wsplat(0) - (b >> 31);
+  const W16 xb = bitcast<W16>(fselect(swap, s, c)) ^ ((b << 1) & wsplat(kFloatSign));
+  const W16 yb = bitcast<W16>(fselect(swap, c, s)) ^ ((b << 2) & wsplat(kFloatSign));
+  x = r * bitcast<F16>(xb);
+  y = r * bitcast<F16>(yb);
+}
+
+/// 16 floats to doubles (exact).
+IBVS_INLINE void widen16(F16 v, double* out) {
+  F8 h[2];
+  std::memcpy(h, &v, sizeof v);
+  const V8 lo = __builtin_convertvector(h[0], V8), hi = __builtin_convertvector(h[1], V8);
+  std::memcpy(out, &lo, sizeof lo);
+  std::memcpy(out + 8, &hi, sizeof hi);
+}
+
+/// out[0..n): blocks of 32, out[32 k + l] and out[32 k + 16 + l] lane l's pair k;
+/// a last partial block is computed whole and cut, so a fill is a prefix of a longer one.
+IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* out, long n) {
+  Xoshiro16 g = seed16(key0, key1);
+  long j = 0;
+  for (; j + 2 * kLanes <= n; j += 2 * kLanes) {
+    const W16 a = next16(g), b = next16(g);
+    F16 x, y;
+    box_muller16(a, b, x, y);
+    widen16(x, out + j);
+    widen16(y, out + j + kLanes);
+  }
+  if (j < n) {
+    const W16 a = next16(g), b = next16(g);
+    F16 x, y;
+    box_muller16(a, b, x, y);
+    double t[2 * kLanes];
+    widen16(x, t);
+    widen16(y, t + kLanes);
+    std::memcpy(out + j, t, std::size_t(n - j) * sizeof(double));
+  }
+}
+
 /// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
 /// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
 template <bool kV2>
@@ -531,8 +703,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
     weights_sums<true, EXPW>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
     *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
   }                                                                                                          \
+  ATTR void normals_##SUFFIX(std::uint64_t key0, std::uint64_t key1, double* out, long n) {                 \
+    normals_body(key0, key1, out, n);                                                                        \
+  }                                                                                                          \
   const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
-                             weights_moments_##SUFFIX};
+                             weights_moments_##SUFFIX, normals_##SUFFIX};
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1

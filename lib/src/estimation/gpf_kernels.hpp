@@ -45,6 +45,10 @@ struct Table {
   /// Pass 2: w = exp(a (lw - mx)) and every weighted sum.
   void (*weights_moments)(const double* lw, const double* d0, const double* d1, const double* d2, long M,
                           double mx, double a, double* w, Moments* out);
+  /// out[0..n) = N(0, 1) draws of the stream keyed by (k0, k1) (docs/gpf-kernels.md):
+  /// 16 xoshiro128++ lanes, single-precision Box-Muller; a function of (k0, k1, n) only, a prefix of
+  /// any longer fill, the same bits on every path.
+  void (*normals)(std::uint64_t k0, std::uint64_t k1, double* out, long n);
 };
 
 /// Whether this CPU runs the path.
