@@ -314,7 +314,14 @@ IBVS_INLINE void weights_sums_wide(const double* lw, const double* d0, const dou
   constexpr int K = kAll ? kTerms : 2;
   const long n4 = M / 4 * 4, n2 = M / 2 * 2;
   if constexpr (E == 8) {
-    for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
+    long j = 0;
+    for (; j + 16 <= n2; j += 16) {
+      const V8 x0 = vsplat<V8>(a) * (vload<V8>(lw + j) - vsplat<V8>(mx));
+      const V8 x1 = vsplat<V8>(a) * (vload<V8>(lw + j + 8) - vsplat<V8>(mx));
+      vstore(w + j, vexp(x0));
+      vstore(w + j + 8, vexp(x1));
+    }
+    for (; j < n2; ++j) w[j] = weight(lw, j, mx, a);
   } else {
     long j = 0;
     for (; j + 4 <= n2; j += 4) vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
@@ -410,36 +417,37 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
   }
 }
 
-/// Max of lw with its first index, four lanes then combined (same answer as one scan).
+/// Max of lw with its first index (the same answer as one scan with a strict >): eight
+/// lanes, each keeping its first maximum (a lane-wise select, which vectorizes), combined
+/// with ties to the lowest index, then the elements past the last full eight.
 IBVS_INLINE double argmax(const double* lw, long M, long* best) {
-  if (M < 8) {
-    double mx = lw[0];
-    long b = 0;
-    for (long j = 1; j < M; ++j)
-      if (lw[j] > mx) mx = lw[j], b = j;
-    *best = b;
-    return mx;
-  }
-  double mx[4];
-  long bi[4];
-  for (int k = 0; k < 4; ++k) mx[k] = lw[k], bi[k] = k;
-  const long n4 = M / 4 * 4;
-  for (long j = 4; j < n4; j += 4)
-    for (int k = 0; k < 4; ++k) {
-      const bool gt = lw[j + k] > mx[k];
-      mx[k] = gt ? lw[j + k] : mx[k];
-      bi[k] = gt ? j + k : bi[k];
+  long b = 0, j0 = 1;
+  double m = lw[0];
+  if (M >= 16) {
+    V8 mv = vload<V8>(lw);
+    U8 iv = U8{0, 1, 2, 3, 4, 5, 6, 7};
+    U8 jv = iv;
+    const long n8 = M / 8 * 8;
+    for (long j = 8; j < n8; j += 8) {
+      jv += 8;
+      const V8 x = vload<V8>(lw + j);
+      const U8 gt = vmask<V8>(x > mv);
+      mv = vselect(gt, x, mv);
+      iv = (gt & jv) | (~gt & iv);
     }
-  for (long j = n4; j < M; ++j) {
-    const int k = int(j - n4);
-    if (lw[j] > mx[k]) mx[k] = lw[j], bi[k] = j;
+    double ml[8];
+    unsigned long long il[8];
+    std::memcpy(ml, &mv, sizeof ml);
+    std::memcpy(il, &iv, sizeof il);
+    m = ml[0], b = long(il[0]);
+    for (int k = 1; k < 8; ++k)
+      if (ml[k] > m || (ml[k] == m && long(il[k]) < b)) m = ml[k], b = long(il[k]);
+    j0 = n8;
   }
-  double m = mx[0];
-  long b = bi[0];
-  for (int k = 1; k < 4; ++k)
-    if (mx[k] > m || (mx[k] == m && bi[k] < b)) m = mx[k], b = bi[k];
+  for (long j = j0; j < M; ++j)
+    if (lw[j] > m) m = lw[j], b = j;
   *best = b;
-  return m;
+  return lw[b];
 }
 
 /// The loop of both: the inputs copied to locals and the buffers declared
@@ -646,6 +654,17 @@ IBVS_INLINE void widen16(F16 v, double* out) {
 IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* out, long n) {
   Xoshiro16 g = seed16(key0, key1);
   long j = 0;
+  // Two blocks per turn: independent dependency chains for the out-of-order core.
+  for (; j + 4 * kLanes <= n; j += 4 * kLanes) {
+    const W16 a0 = next16(g), b0 = next16(g), a1 = next16(g), b1 = next16(g);
+    F16 x0, y0, x1, y1;
+    box_muller16(a0, b0, x0, y0);
+    box_muller16(a1, b1, x1, y1);
+    widen16(x0, out + j);
+    widen16(y0, out + j + kLanes);
+    widen16(x1, out + j + 2 * kLanes);
+    widen16(y1, out + j + 3 * kLanes);
+  }
   for (; j + 2 * kLanes <= n; j += 2 * kLanes) {
     const W16 a = next16(g), b = next16(g);
     F16 x, y;
