@@ -126,6 +126,30 @@ TEST_CASE("gpf normals are Box-Muller of each lane's xoshiro128++ words", "[gpf]
   CHECK(worst <= 1);
 }
 
+TEST_CASE("gpf normals: the transform at the ends of its inputs", "[gpf][normals]") {
+  // a >> 1 = 2^31 - 1 rounds to u = 1 (radius 0: the sqrt's start would overflow);
+  // a = 0: u = 2^-32, the largest radius; b sweeps the swap and sign bits and f's ends.
+  std::uint32_t a[16], b[16];
+  double x[16], y[16];
+  for (int l = 0; l < 16; ++l) {
+    a[l] = l < 8 ? 0xffffffffu - std::uint32_t(l) : std::uint32_t(l - 8);
+    b[l] = (std::uint32_t(l & 7) << 29) | (l & 8 ? 0x1fffffffu : 0u);
+  }
+  gk::box_muller_fixed(a, b, x, y);
+  for (int l = 0; l < 16; ++l) {
+    INFO("lane " << l);
+    REQUIRE(std::isfinite(x[l]));
+    REQUIRE(std::isfinite(y[l]));
+    const double r = std::hypot(x[l], y[l]);
+    if (l < 8) {
+      CHECK(r == 0);
+    } else {
+      const double u = (double(a[l] >> 1) + 0.5) / 2147483648.0;
+      CHECK(r == Approx(std::sqrt(-2 * std::log(u))).epsilon(1e-6));
+    }
+  }
+}
+
 TEST_CASE("gpf normals: a fill is a prefix of a longer one and depends on both key words", "[gpf][normals]") {
   const auto full = fill(gk::Isa::generic, 12345, 678, 1000);
   for (long n : {1L, 5L, 16L, 17L, 999L}) {

@@ -592,12 +592,15 @@ IBVS_INLINE F16 log16(F16 u) {
 /// sqrt(y) for y in [0, 45] by +, -, * only (GCC and Clang have no portable vector
 /// sqrt): 1/sqrt(y) from the halved exponent bits (Lomont's constant, within 3.5 %),
 /// three Newton steps x (3/2 - (y/2) x^2) (error 3.5e-2 -> 1.8e-3 -> 5e-6 -> 4e-11,
-/// below rounding), times y. y = +0 gives 0.
+/// below rounding), times y. y = 0 (u = 1) is set aside: its start 1.3e19 would
+/// overflow x^2 and give 0 inf = NaN; it gives 0.
 IBVS_INLINE F16 sqrt16(F16 y) {
-  F16 x = bitcast<F16>(wsplat(0x5f375a86u) - (bitcast<W16>(y) >> 1));
-  const F16 h = fsplat(0.5f) * y;
+  const W16 pos = bitcast<W16>(y > fsplat(0.0f));
+  const F16 yc = fselect(pos, y, fsplat(1.0f));
+  F16 x = bitcast<F16>(wsplat(0x5f375a86u) - (bitcast<W16>(yc) >> 1));
+  const F16 h = fsplat(0.5f) * yc;
   for (int i = 0; i < 3; ++i) x = x * (fsplat(1.5f) - h * (x * x));
-  return y * x;
+  return fselect(pos, yc * x, fsplat(0.0f));
 }
 
 /// n! as a float (exact up to 13!).
@@ -628,8 +631,7 @@ IBVS_INLINE void sincos16(F16 t, F16& s, F16& c) {
 /// uniform angle on the whole circle.
 IBVS_INLINE void box_muller16(W16 a, W16 b, F16& x, F16& y) {
   const F16 u = __builtin_convertvector(bitcast<I16>(a >> 1), F16) * fsplat(0x1p-31f) + fsplat(0x1p-32f);
-  // -2 log u >= 0; + 0 turns log 1 = 0 into +0, whose bits sqrt16 expects.
-  const F16 r = sqrt16(fsplat(-2.0f) * log16(u) + fsplat(0.0f));
+  const F16 r = sqrt16(fsplat(-2.0f) * log16(u));  // -2 log u >= 0
   const F16 f = bitcast<F16>(((b << 3) >> 9) | wsplat(kFloatOne)) - fsplat(1.0f);
   F16 s, c;
   sincos16(fsplat(0.785398163f) * f, s, c);
@@ -793,5 +795,15 @@ const char* name(Isa isa) {
 }
 
 double exp_fixed(double x) { return exp_body(x); }
+
+void box_muller_fixed(const std::uint32_t* a, const std::uint32_t* b, double* x, double* y) {
+  W16 av, bv;
+  std::memcpy(&av, a, sizeof av);
+  std::memcpy(&bv, b, sizeof bv);
+  F16 xv, yv;
+  box_muller16(av, bv, xv, yv);
+  widen16(xv, x);
+  widen16(yv, y);
+}
 
 }  // namespace ibvs::gpf_kernels

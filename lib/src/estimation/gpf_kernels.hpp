@@ -62,5 +62,8 @@ const char* name(Isa isa);
 
 /// The exp of the kernels, one value (the same bits as every path's).
 double exp_fixed(double x);
+/// The normals' transform on 16 lanes of words a, b (the generic path's code): lane l's
+/// pair in x[l], y[l]. For tests of chosen words (u = 1, the smallest u).
+void box_muller_fixed(const std::uint32_t* a, const std::uint32_t* b, double* x, double* y);
 
 }  // namespace ibvs::gpf_kernels
