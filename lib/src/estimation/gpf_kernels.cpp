@@ -505,19 +505,51 @@ IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const
 // Sixteen fixed lanes, each a xoshiro128++ generator (Blackman & Vigna 2018) keyed
 // by the fill's two words through the splitmix64 finalizer; Box-Muller in single
 // precision on every lane, its log, sqrt, sin and cos written out as +, -, *, /
-// and bit moves, then widened to double (exactly). The 16-lane types are lowered
-// by the compiler to 2 x 8 lanes on AVX2 and 4 x 4 on SSE2: the same operations
-// per lane, so every path gives the same bits.
-typedef float F16 __attribute__((vector_size(64)));
-typedef std::uint32_t W16 __attribute__((vector_size(64)));
-typedef std::int32_t I16 __attribute__((vector_size(64)));
-typedef float F8 __attribute__((vector_size(32)));
+// and bit moves, then widened to double (exactly). Each path runs the 16 lanes
+// as chunks of its register width (4 on SSE2, 8 on AVX2, 16 on AVX-512): the same
+// operations on every lane, so every path gives the same bits.
 constexpr int kLanes = 16;
 
-IBVS_INLINE F16 fsplat(float x) { return F16{x, x, x, x, x, x, x, x, x, x, x, x, x, x, x, x}; }
-IBVS_INLINE W16 wsplat(std::uint32_t x) { return W16{x, x, x, x, x, x, x, x, x, x, x, x, x, x, x, x}; }
-IBVS_INLINE W16 rotl16(W16 x, int k) { return (x << k) | (x >> (32 - k)); }
-IBVS_INLINE F16 fselect(W16 m, F16 a, F16 b) { return bitcast<F16>((m & bitcast<W16>(a)) | (~m & bitcast<W16>(b))); }
+/// W of the 16 lanes as one vector (W = 4 on SSE2, 8 on AVX2, 16 on AVX-512: the
+/// path's register width, so nothing spills): float, its bits, signed, half a
+/// vector of floats, and W/2 doubles.
+template <int W>
+struct NL;
+template <>
+struct NL<4> {
+  typedef float F __attribute__((vector_size(16)));
+  typedef std::uint32_t U __attribute__((vector_size(16)));
+  typedef std::int32_t I __attribute__((vector_size(16)));
+  typedef float H __attribute__((vector_size(8)));
+  using D = V2;
+};
+template <>
+struct NL<8> {
+  typedef float F __attribute__((vector_size(32)));
+  typedef std::uint32_t U __attribute__((vector_size(32)));
+  typedef std::int32_t I __attribute__((vector_size(32)));
+  typedef float H __attribute__((vector_size(16)));
+  using D = V4;
+};
+template <>
+struct NL<16> {
+  typedef float F __attribute__((vector_size(64)));
+  typedef std::uint32_t U __attribute__((vector_size(64)));
+  typedef std::int32_t I __attribute__((vector_size(64)));
+  typedef float H __attribute__((vector_size(32)));
+  using D = V8;
+};
+
+template <class T, class E>
+IBVS_INLINE T splat(E x) {
+  T v;
+  for (unsigned i = 0; i < sizeof v / sizeof x; ++i) v[i] = x;
+  return v;
+}
+template <class U>
+IBVS_INLINE U rotl(U x, int k) { return (x << k) | (x >> (32 - k)); }
+template <class F, class U>
+IBVS_INLINE F fselect(U m, F a, F b) { return bitcast<F>((m & bitcast<U>(a)) | (~m & bitcast<U>(b))); }
 
 /// The splitmix64 output function (Steele, Lea & Flood 2014, Stafford's "Mix13"
 /// constants): a bijection of 64 bits whose outputs for consecutive inputs look independent.
@@ -527,16 +559,29 @@ IBVS_INLINE std::uint64_t mix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-struct Xoshiro16 {
-  W16 s0, s1, s2, s3;
+/// xoshiro128++ on W lanes.
+template <int W>
+struct Xoshiro {
+  typename NL<W>::U s0, s1, s2, s3;
+  /// One 32-bit word per lane: the output rotl(s0 + s3, 7) + s0, then the step.
+  IBVS_INLINE typename NL<W>::U next() {
+    const typename NL<W>::U out = rotl(s0 + s3, 7) + s0, t = s1 << 9;
+    s2 ^= s0;
+    s3 ^= s1;
+    s1 ^= s2;
+    s0 ^= s3;
+    s2 ^= t;
+    s3 = rotl(s3, 11);
+    return out;
+  }
 };
 
-/// Lane l's 128-bit state: mix64(key0 + (2 l + 1) gamma) and mix64(key1 + (2 l + 2) gamma),
-/// gamma = 2^64 / golden ratio (odd), so distinct lanes get distinct inputs. An all-zero
-/// state would stay zero: it is nudged (one key pair in 2^128 per lane).
-IBVS_INLINE Xoshiro16 seed16(std::uint64_t key0, std::uint64_t key1) {
+/// The 128-bit states of the 16 lanes, lane l: mix64(key0 + (2 l + 1) gamma) and
+/// mix64(key1 + (2 l + 2) gamma), gamma = 2^64 / golden ratio (odd), so distinct lanes
+/// get distinct inputs. An all-zero state would stay zero: it is nudged (one key pair
+/// in 2^128 per lane). Word i of lane l in w[i][l].
+IBVS_INLINE void seed_words(std::uint64_t key0, std::uint64_t key1, std::uint32_t (&w)[4][kLanes]) {
   constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ULL;
-  std::uint32_t w[4][kLanes];
   for (int l = 0; l < kLanes; ++l) {
     const std::uint64_t a = mix64(key0 + std::uint64_t(2 * l + 1) * kGamma);
     const std::uint64_t b = mix64(key1 + std::uint64_t(2 * l + 2) * kGamma);
@@ -544,25 +589,6 @@ IBVS_INLINE Xoshiro16 seed16(std::uint64_t key0, std::uint64_t key1) {
     w[2][l] = std::uint32_t(b), w[3][l] = std::uint32_t(b >> 32);
     if ((a | b) == 0) w[0][l] = 1;
   }
-  Xoshiro16 g;
-  std::memcpy(&g.s0, w[0], sizeof g.s0);
-  std::memcpy(&g.s1, w[1], sizeof g.s1);
-  std::memcpy(&g.s2, w[2], sizeof g.s2);
-  std::memcpy(&g.s3, w[3], sizeof g.s3);
-  return g;
-}
-
-/// One 32-bit word per lane: xoshiro128++'s output rotl(s0 + s3, 7) + s0, then its step.
-IBVS_INLINE W16 next16(Xoshiro16& g) {
-  const W16 out = rotl16(g.s0 + g.s3, 7) + g.s0;
-  const W16 t = g.s1 << 9;
-  g.s2 ^= g.s0;
-  g.s3 ^= g.s1;
-  g.s1 ^= g.s2;
-  g.s0 ^= g.s3;
-  g.s2 ^= t;
-  g.s3 = rotl16(g.s3, 11);
-  return out;
 }
 
 constexpr std::uint32_t kFloatOne = 0x3f800000u;  // bits of 1.0f
@@ -571,22 +597,26 @@ constexpr std::uint32_t kFloatSign = 0x80000000u;
 /// log(u) for u in (0, 1]: u = m 2^e with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s),
 /// s = (m - 1) / (m + 1), |s| <= 0.1716, by its series 2 s (1 + s^2/3 + ... + s^8/9)
 /// (truncation 7e-10, below float's 6e-8); e log 2 in two parts (Cody & Waite), the first exact.
-IBVS_INLINE F16 log16(F16 u) {
-  const W16 ub = bitcast<W16>(u);
-  F16 m = bitcast<F16>((ub & wsplat(0x007fffffu)) | wsplat(kFloatOne));
-  F16 e = __builtin_convertvector(bitcast<I16>(ub >> 23) - 127, F16);
-  const W16 big = bitcast<W16>(m > fsplat(1.41421356f));
-  m = fselect(big, fsplat(0.5f) * m, m);
-  e = fselect(big, e + fsplat(1.0f), e);
-  const F16 s = (m - fsplat(1.0f)) / (m + fsplat(1.0f));
-  const F16 z = s * s;
-  F16 p = fsplat(1.0f / 9);
-  p = p * z + fsplat(1.0f / 7);
-  p = p * z + fsplat(1.0f / 5);
-  p = p * z + fsplat(1.0f / 3);
-  p = p * z + fsplat(1.0f);
-  const F16 lm = (fsplat(2.0f) * s) * p;
-  return e * fsplat(0.693359375f) + (e * fsplat(-2.12194440e-4f) + lm);
+template <int W>
+IBVS_INLINE typename NL<W>::F vlog(typename NL<W>::F u) {
+  using F = typename NL<W>::F;
+  using U = typename NL<W>::U;
+  using I = typename NL<W>::I;
+  const U ub = bitcast<U>(u);
+  F m = bitcast<F>((ub & splat<U>(0x007fffffu)) | splat<U>(kFloatOne));
+  F e = __builtin_convertvector(bitcast<I>(ub >> 23) - splat<I>(127), F);
+  const U big = bitcast<U>(m > splat<F>(1.41421356f));
+  m = fselect(big, splat<F>(0.5f) * m, m);
+  e = fselect(big, e + splat<F>(1.0f), e);
+  const F s = (m - splat<F>(1.0f)) / (m + splat<F>(1.0f));
+  const F z = s * s;
+  F p = splat<F>(1.0f / 9);
+  p = p * z + splat<F>(1.0f / 7);
+  p = p * z + splat<F>(1.0f / 5);
+  p = p * z + splat<F>(1.0f / 3);
+  p = p * z + splat<F>(1.0f);
+  const F lm = (splat<F>(2.0f) * s) * p;
+  return e * splat<F>(0.693359375f) + (e * splat<F>(-2.12194440e-4f) + lm);
 }
 
 /// sqrt(y) for y in [0, 45] by +, -, * only (GCC and Clang have no portable vector
@@ -594,13 +624,16 @@ IBVS_INLINE F16 log16(F16 u) {
 /// three Newton steps x (3/2 - (y/2) x^2) (error 3.5e-2 -> 1.8e-3 -> 5e-6 -> 4e-11,
 /// below rounding), times y. y = 0 (u = 1) is set aside: its start 1.3e19 would
 /// overflow x^2 and give 0 inf = NaN; it gives 0.
-IBVS_INLINE F16 sqrt16(F16 y) {
-  const W16 pos = bitcast<W16>(y > fsplat(0.0f));
-  const F16 yc = fselect(pos, y, fsplat(1.0f));
-  F16 x = bitcast<F16>(wsplat(0x5f375a86u) - (bitcast<W16>(yc) >> 1));
-  const F16 h = fsplat(0.5f) * yc;
-  for (int i = 0; i < 3; ++i) x = x * (fsplat(1.5f) - h * (x * x));
-  return fselect(pos, yc * x, fsplat(0.0f));
+template <int W>
+IBVS_INLINE typename NL<W>::F vsqrt(typename NL<W>::F y) {
+  using F = typename NL<W>::F;
+  using U = typename NL<W>::U;
+  const U pos = bitcast<U>(y > splat<F>(0.0f));
+  const F yc = fselect(pos, y, splat<F>(1.0f));
+  F x = bitcast<F>(splat<U>(0x5f375a86u) - (bitcast<U>(yc) >> 1));
+  const F h = splat<F>(0.5f) * yc;
+  for (int i = 0; i < 3; ++i) x = x * (splat<F>(1.5f) - h * (x * x));
+  return fselect(pos, yc * x, splat<F>(0.0f));
 }
 
 /// n! as a float (exact up to 13!).
@@ -608,79 +641,102 @@ constexpr float ffact(int n) { return n <= 1 ? 1.0f : float(n) * ffact(n - 1); }
 
 /// sin t and cos t for t in [0, pi/4] by their Taylor series to t^9 / t^10
 /// (truncation 2e-9 / 1e-10), Horner in t^2.
-IBVS_INLINE void sincos16(F16 t, F16& s, F16& c) {
-  const F16 t2 = t * t;
-  F16 p = fsplat(1.0f / ffact(9));
-  p = p * t2 + fsplat(-1.0f / ffact(7));
-  p = p * t2 + fsplat(1.0f / ffact(5));
-  p = p * t2 + fsplat(-1.0f / ffact(3));
-  p = p * t2 + fsplat(1.0f);
+template <class F>
+IBVS_INLINE void vsincos(F t, F& s, F& c) {
+  const F t2 = t * t;
+  F p = splat<F>(1.0f / ffact(9));
+  p = p * t2 + splat<F>(-1.0f / ffact(7));
+  p = p * t2 + splat<F>(1.0f / ffact(5));
+  p = p * t2 + splat<F>(-1.0f / ffact(3));
+  p = p * t2 + splat<F>(1.0f);
   s = t * p;
-  F16 q = fsplat(-1.0f / ffact(10));
-  q = q * t2 + fsplat(1.0f / ffact(8));
-  q = q * t2 + fsplat(-1.0f / ffact(6));
-  q = q * t2 + fsplat(1.0f / ffact(4));
-  q = q * t2 + fsplat(-1.0f / ffact(2));
-  c = q * t2 + fsplat(1.0f);
+  F q = splat<F>(-1.0f / ffact(10));
+  q = q * t2 + splat<F>(1.0f / ffact(8));
+  q = q * t2 + splat<F>(-1.0f / ffact(6));
+  q = q * t2 + splat<F>(1.0f / ffact(4));
+  q = q * t2 + splat<F>(-1.0f / ffact(2));
+  c = q * t2 + splat<F>(1.0f);
 }
 
-/// Box-Muller (1958) on 16 lanes from two words a, b per lane: the radius sqrt(-2 log u),
+/// Box-Muller (1958) on W lanes from two words a, b per lane: the radius sqrt(-2 log u),
 /// u = (a >> 1) 2^-31 + 2^-32 in (0, 1] (|x| <= 6.7); the angle t = (pi/4) f, f in [0, 1)
 /// from bits 6..28 of b, then (cos t, sin t) swapped by bit 31 (the reflection in the
 /// diagonal) and each sign set by bits 30 and 29 (the reflections in the axes): a
 /// uniform angle on the whole circle.
-IBVS_INLINE void box_muller16(W16 a, W16 b, F16& x, F16& y) {
-  const F16 u = __builtin_convertvector(bitcast<I16>(a >> 1), F16) * fsplat(0x1p-31f) + fsplat(0x1p-32f);
-  const F16 r = sqrt16(fsplat(-2.0f) * log16(u));  // -2 log u >= 0
-  const F16 f = bitcast<F16>(((b << 3) >> 9) | wsplat(kFloatOne)) - fsplat(1.0f);
-  F16 s, c;
-  sincos16(fsplat(0.785398163f) * f, s, c);
-  const W16 swap = wsplat(0) - (b >> 31);
-  const W16 xb = bitcast<W16>(fselect(swap, s, c)) ^ ((b << 1) & wsplat(kFloatSign));
-  const W16 yb = bitcast<W16>(fselect(swap, c, s)) ^ ((b << 2) & wsplat(kFloatSign));
-  x = r * bitcast<F16>(xb);
-  y = r * bitcast<F16>(yb);
+template <int W>
+IBVS_INLINE void box_muller(typename NL<W>::U a, typename NL<W>::U b, typename NL<W>::F& x,
+                            typename NL<W>::F& y) {
+  using F = typename NL<W>::F;
+  using U = typename NL<W>::U;
+  using I = typename NL<W>::I;
+  const F u = __builtin_convertvector(bitcast<I>(a >> 1), F) * splat<F>(0x1p-31f) + splat<F>(0x1p-32f);
+  const F r = vsqrt<W>(splat<F>(-2.0f) * vlog<W>(u));  // -2 log u >= 0
+  const F f = bitcast<F>(((b << 3) >> 9) | splat<U>(kFloatOne)) - splat<F>(1.0f);
+  F s, c;
+  vsincos(splat<F>(0.785398163f) * f, s, c);
+  const U swap = splat<U>(0u) - (b >> 31);
+  const U xb = bitcast<U>(fselect(swap, s, c)) ^ ((b << 1) & splat<U>(kFloatSign));
+  const U yb = bitcast<U>(fselect(swap, c, s)) ^ ((b << 2) & splat<U>(kFloatSign));
+  x = r * bitcast<F>(xb);
+  y = r * bitcast<F>(yb);
 }
 
-/// 16 floats to doubles (exact).
-IBVS_INLINE void widen16(F16 v, double* out) {
-  F8 h[2];
+/// W floats to doubles (exact), in two halves of the path's double width.
+template <int W>
+IBVS_INLINE void widen(typename NL<W>::F v, double* out) {
+  typename NL<W>::H h[2];
   std::memcpy(h, &v, sizeof v);
-  const V8 lo = __builtin_convertvector(h[0], V8), hi = __builtin_convertvector(h[1], V8);
+  using D = typename NL<W>::D;
+  const D lo = __builtin_convertvector(h[0], D), hi = __builtin_convertvector(h[1], D);
   std::memcpy(out, &lo, sizeof lo);
-  std::memcpy(out + 8, &hi, sizeof hi);
+  std::memcpy(out + W / 2, &hi, sizeof hi);
 }
 
-/// out[0..n): blocks of 32, out[32 k + l] and out[32 k + 16 + l] lane l's pair k;
-/// a last partial block is computed whole and cut, so a fill is a prefix of a longer one.
+/// out[0..n): blocks of 32, out[32 k + l] and out[32 k + 16 + l] lane l's pair k; a
+/// last partial block is computed whole and cut, so a fill is a prefix of a longer one.
+/// The 16 lanes run as 16 / W chunks of W, each its own chain; W = 16 does two blocks
+/// per turn for the same reason.
+template <int W>
 IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* out, long n) {
-  Xoshiro16 g = seed16(key0, key1);
+  constexpr int C = kLanes / W;
+  std::uint32_t w[4][kLanes];
+  seed_words(key0, key1, w);
+  Xoshiro<W> g[C];
+  for (int c = 0; c < C; ++c) {
+    std::memcpy(&g[c].s0, w[0] + c * W, sizeof g[c].s0);
+    std::memcpy(&g[c].s1, w[1] + c * W, sizeof g[c].s1);
+    std::memcpy(&g[c].s2, w[2] + c * W, sizeof g[c].s2);
+    std::memcpy(&g[c].s3, w[3] + c * W, sizeof g[c].s3);
+  }
+  using F = typename NL<W>::F;
+  const auto block = [&](double* o) IBVS_LAMBDA_INLINE {
+    // One chunk after another: interleaved, 4 chunks overflow SSE2's 16 registers.
+#pragma GCC unroll 1
+    for (int c = 0; c < C; ++c) {
+      const auto a = g[c].next(), b = g[c].next();
+      F x, y;
+      box_muller<W>(a, b, x, y);
+      widen<W>(x, o + c * W);
+      widen<W>(y, o + kLanes + c * W);
+    }
+  };
   long j = 0;
-  // Two blocks per turn: independent dependency chains for the out-of-order core.
-  for (; j + 4 * kLanes <= n; j += 4 * kLanes) {
-    const W16 a0 = next16(g), b0 = next16(g), a1 = next16(g), b1 = next16(g);
-    F16 x0, y0, x1, y1;
-    box_muller16(a0, b0, x0, y0);
-    box_muller16(a1, b1, x1, y1);
-    widen16(x0, out + j);
-    widen16(y0, out + j + kLanes);
-    widen16(x1, out + j + 2 * kLanes);
-    widen16(y1, out + j + 3 * kLanes);
+  if constexpr (W == 16) {
+    for (; j + 4 * kLanes <= n; j += 4 * kLanes) {
+      const auto a0 = g[0].next(), b0 = g[0].next(), a1 = g[0].next(), b1 = g[0].next();
+      F x0, y0, x1, y1;
+      box_muller<W>(a0, b0, x0, y0);
+      box_muller<W>(a1, b1, x1, y1);
+      widen<W>(x0, out + j);
+      widen<W>(y0, out + j + kLanes);
+      widen<W>(x1, out + j + 2 * kLanes);
+      widen<W>(y1, out + j + 3 * kLanes);
+    }
   }
-  for (; j + 2 * kLanes <= n; j += 2 * kLanes) {
-    const W16 a = next16(g), b = next16(g);
-    F16 x, y;
-    box_muller16(a, b, x, y);
-    widen16(x, out + j);
-    widen16(y, out + j + kLanes);
-  }
+  for (; j + 2 * kLanes <= n; j += 2 * kLanes) block(out + j);
   if (j < n) {
-    const W16 a = next16(g), b = next16(g);
-    F16 x, y;
-    box_muller16(a, b, x, y);
     double t[2 * kLanes];
-    widen16(x, t);
-    widen16(y, t + kLanes);
+    block(t);
     std::memcpy(out + j, t, std::size_t(n - j) * sizeof(double));
   }
 }
@@ -704,7 +760,7 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 // One set of wrappers per instruction set; the attribute makes the inlined bodies
 // compile for it.
-#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW)                                                                           \
+#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW, NW)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
     return sample_inverse_depth_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                         \
@@ -725,18 +781,18 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
     *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
   }                                                                                                          \
   ATTR void normals_##SUFFIX(std::uint64_t key0, std::uint64_t key1, double* out, long n) {                 \
-    normals_body(key0, key1, out, n);                                                                        \
+    normals_body<NW>(key0, key1, out, n);                                                                    \
   }                                                                                                          \
   const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
                              weights_moments_##SUFFIX, normals_##SUFFIX};
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1
-IBVS_KERNELS(generic, , true, 2)
-IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4)
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8)
+IBVS_KERNELS(generic, , true, 2, 4)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4, 8)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8, 16)
 #else
-IBVS_KERNELS(generic, , true, 2)
+IBVS_KERNELS(generic, , true, 2, 4)
 #endif
 
 Isa choose() {
@@ -797,13 +853,15 @@ const char* name(Isa isa) {
 double exp_fixed(double x) { return exp_body(x); }
 
 void box_muller_fixed(const std::uint32_t* a, const std::uint32_t* b, double* x, double* y) {
-  W16 av, bv;
-  std::memcpy(&av, a, sizeof av);
-  std::memcpy(&bv, b, sizeof bv);
-  F16 xv, yv;
-  box_muller16(av, bv, xv, yv);
-  widen16(xv, x);
-  widen16(yv, y);
+  for (int c = 0; c < kLanes; c += 4) {
+    NL<4>::U av, bv;
+    std::memcpy(&av, a + c, sizeof av);
+    std::memcpy(&bv, b + c, sizeof bv);
+    NL<4>::F xv, yv;
+    box_muller<4>(av, bv, xv, yv);
+    widen<4>(xv, x + c);
+    widen<4>(yv, y + c);
+  }
 }
 
 }  // namespace ibvs::gpf_kernels
