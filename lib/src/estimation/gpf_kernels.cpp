@@ -304,7 +304,7 @@ IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1,
 }
 
 /// weights_sums for M >= 4 on AVX2 (E = 4) and AVX-512 (E = 8): the weights first, E at a
-/// time by vexp (on AVX-512 the plain loop, which GCC vectorizes 8 wide itself), then
+/// time by vexp (on AVX-512 two per turn, independent chains), then
 /// their terms four at a time into one 4-lane accumulator per sum, whose lanes are the
 /// partial sums p0 .. p3 of the order above (element j into lane j mod 4): the generic
 /// path's bits, with wider additions.
@@ -710,7 +710,8 @@ IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* ou
   }
   using F = typename NL<W>::F;
   const auto block = [&](double* o) IBVS_LAMBDA_INLINE {
-    // One chunk after another: interleaved, 4 chunks overflow SSE2's 16 registers.
+    // One chunk after another: interleaved, 4 chunks overflow SSE2's 16 registers
+    // (and 2 on AVX2 measured no faster).
 #pragma GCC unroll 1
     for (int c = 0; c < C; ++c) {
       const auto a = g[c].next(), b = g[c].next();
