@@ -1,5 +1,5 @@
 // The gpf's particle kernels: every instruction-set path this CPU runs gives
-// the same bits on the same inputs, and each agrees with a plain scalar
+// the same bits on the same inputs (the normals included), and each agrees with a plain scalar
 // reference (sequential long-double sums, std::exp). keep_spd's Cholesky
 // pre-check returns exactly what the eigen-decomposition route returns.
 #include <catch2/catch.hpp>
@@ -74,9 +74,16 @@ TEST_CASE("gpf kernels: every supported path gives the bits of the generic one",
       for (double a : {1.0, 0.37, 1e-3}) {
         const auto n = normals(M, std::uint64_t(M) * 7 + cart);
         const Out ref = run(gk::Isa::generic, cart, M, n, a);
+        // The particles' own normals (3 M of them, keyed as the gpf keys a stage).
+        const std::uint64_t k0 = std::uint64_t(M) * 0x9e3779b9ULL + cart, k1 = std::uint64_t(a * 1e6);
+        std::vector<double> nref(static_cast<std::size_t>(3 * M));
+        gk::table(gk::Isa::generic).normals(k0, k1, nref.data(), 3 * M);
         for (int i = 1; i < gk::kIsas; ++i) {
           if (!gk::supported(gk::Isa(i))) continue;
           INFO("path " << gk::name(gk::Isa(i)) << " cartesian " << cart << " M " << M << " a " << a);
+          std::vector<double> nn(nref.size());
+          gk::table(gk::Isa(i)).normals(k0, k1, nn.data(), 3 * M);
+          CHECK(same_bits(nn, nref));
           const Out o = run(gk::Isa(i), cart, M, n, a);
           CHECK(same_bits(o.d0, ref.d0));
           CHECK(same_bits(o.d1, ref.d1));

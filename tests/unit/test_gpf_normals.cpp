@@ -166,7 +166,7 @@ TEST_CASE("gpf normals: a fill is a prefix of a longer one and depends on both k
   for (double x : fill(gk::Isa::generic, 0, 0, 100)) CHECK(std::isfinite(x));
 }
 
-TEST_CASE("gpf normals have the distribution of N(0, 1)", "[gpf][normals]") {
+TEST_CASE("gpf normals follow the standard normal distribution", "[gpf][normals]") {
   const long per_fill = 600, fills = 4000;  // N = 2.4e6 draws
   const auto x = draws(fills, per_fill, 2026);
   const double N = double(x.size());
@@ -217,7 +217,7 @@ TEST_CASE("gpf normals have the distribution of N(0, 1)", "[gpf][normals]") {
   CHECK(std::sqrt(N) * D < 2.6);
 }
 
-TEST_CASE("gpf normals: lanes, pair halves and fills are uncorrelated", "[gpf][normals]") {
+TEST_CASE("gpf normals: lanes and pair halves and fills are uncorrelated", "[gpf][normals]") {
   const long per_fill = 600, fills = 4000;
   const auto x = draws(fills, per_fill, 77);
   // Pairs (a, b) at fixed offsets: a correlation's standard error is 1/sqrt(n).
