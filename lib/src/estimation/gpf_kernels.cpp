@@ -9,15 +9,18 @@
 #include "gpf_kernels.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string_view>
 
+
 namespace ibvs::gpf_kernels {
 namespace {
 
 #define IBVS_INLINE [[gnu::always_inline]] inline
+#define IBVS_LAMBDA_INLINE __attribute__((always_inline))
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
@@ -157,6 +160,9 @@ IBVS_INLINE V2 exp_body2(V2 x0) {
 /// AVX2, so the ABI change -Wpsabi warns about never applies: -Wno-psabi).
 typedef double V4 __attribute__((vector_size(32)));
 typedef unsigned long long U4 __attribute__((vector_size(32)));
+/// Eight doubles: the AVX-512 path's exp.
+typedef double V8 __attribute__((vector_size(64)));
+typedef unsigned long long U8 __attribute__((vector_size(64)));
 template <class V>
 struct Lanes;
 template <>
@@ -168,6 +174,11 @@ template <>
 struct Lanes<V4> {
   using U = U4;
   [[gnu::always_inline]] static V4 splat(double x) { return V4{x, x, x, x}; }
+};
+template <>
+struct Lanes<V8> {
+  using U = U8;
+  [[gnu::always_inline]] static V8 splat(double x) { return V8{x, x, x, x, x, x, x, x}; }
 };
 template <class V>
 IBVS_INLINE V vsplat(double x) { return Lanes<V>::splat(x); }
@@ -292,10 +303,77 @@ IBVS_INLINE void pair_terms(const double* w, const double* d0, const double* d1,
   }
 }
 
+/// weights_sums for M >= 4 on AVX2 (E = 4) and AVX-512 (E = 8): the weights first, E at a
+/// time by vexp (on AVX-512 two per turn, independent chains), then
+/// their terms four at a time into one 4-lane accumulator per sum, whose lanes are the
+/// partial sums p0 .. p3 of the order above (element j into lane j mod 4): the generic
+/// path's bits, with wider additions.
+template <bool kAll, int E>
+IBVS_INLINE void weights_sums_wide(const double* lw, const double* d0, const double* d1, const double* d2, long M,
+                                   double mx, double a, double* w, double* res) {
+  constexpr int K = kAll ? kTerms : 2;
+  const long n4 = M / 4 * 4, n2 = M / 2 * 2;
+  if constexpr (E == 8) {
+    long j = 0;
+    for (; j + 16 <= n2; j += 16) {
+      const V8 x0 = vsplat<V8>(a) * (vload<V8>(lw + j) - vsplat<V8>(mx));
+      const V8 x1 = vsplat<V8>(a) * (vload<V8>(lw + j + 8) - vsplat<V8>(mx));
+      vstore(w + j, vexp(x0));
+      vstore(w + j + 8, vexp(x1));
+    }
+    for (; j < n2; ++j) w[j] = weight(lw, j, mx, a);
+  } else {
+    long j = 0;
+    for (; j + 4 <= n2; j += 4) vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
+    for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+  }
+  V4 acc[K], T[K];
+  const auto quad = [&](long j, V4* t) IBVS_LAMBDA_INLINE {
+    const V4 wv = vload<V4>(w + j);
+    if constexpr (kAll) {
+      moment_terms(wv, vload<V4>(d0 + j), vload<V4>(d1 + j), vload<V4>(d2 + j), t);
+    } else {
+      t[kW] = wv;
+      t[kW2] = wv * wv;
+    }
+  };
+  quad(0, acc);
+  for (long j = 4; j < n4; j += 4) {
+    quad(j, T);
+    for (int i = 0; i < K; ++i) acc[i] += T[i];
+  }
+  double A0[K], A1[K];
+  for (int i = 0; i < K; ++i) {
+    double l[4];
+    std::memcpy(l, &acc[i], sizeof l);
+    A0[i] = l[0] + l[2];
+    A1[i] = l[1] + l[3];
+  }
+  if (n2 > n4) {
+    V2 P[K];
+    pair_terms<kAll>(w, d0, d1, d2, n4, P);
+    for (int i = 0; i < K; ++i) {
+      double l[2];
+      std::memcpy(l, &P[i], sizeof l);
+      A0[i] += l[0];
+      A1[i] += l[1];
+    }
+  }
+  for (int i = 0; i < K; ++i) res[i] = A0[i] + A1[i];
+  if (M > n2) {
+    double u[K];
+    terms<kAll>(lw, d0, d1, d2, M - 1, mx, a, true, w, u);
+    add<K>(res, u);
+  }
+}
+
 template <bool kAll, int kExpW>
 IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* d1, const double* d2, long M,
                               double mx, double a, double* w, double* res) {
   constexpr int K = kAll ? kTerms : 2;
+  if constexpr (kExpW >= 4) {
+    if (M >= 4) return weights_sums_wide<kAll, kExpW>(lw, d0, d1, d2, M, mx, a, w, res);
+  }
   const long n4 = M / 4 * 4, n2 = M / 2 * 2;
   double t[K], u[K];
   if (n2 == 0) {
@@ -307,19 +385,9 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
     terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
     add<K>(res, t);
   } else {
-    // Weights first, then the sums. kExpW lanes at a time by vexp, each lane
-    // exp_body's operations: 2 in the generic build, 4 on AVX2, where GCC leaves the
-    // plain loop scalar; 0, the plain loop, on AVX-512, which GCC vectorizes 8 wide.
-    if constexpr (kExpW == 2) {
-      for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
-    } else if constexpr (kExpW == 4) {
-      long j = 0;
-      for (; j + 4 <= n2; j += 4)
-        vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
-      for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
-    } else {
-      for (long j = 0; j < n2; ++j) w[j] = weight(lw, j, mx, a);
-    }
+    // Weights first, two lanes at a time by exp_body2, then the sums (the generic
+    // path; the wide paths reach here only for M < 4).
+    for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
     // Eigen's two packets as two 2-lane accumulators per sum: A holds (p0, p1),
     // B (p2, p3). Lane-wise these are the same operations as four scalar partial
     // sums, but the generic (SSE2) build runs them two at a time.
@@ -349,36 +417,37 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
   }
 }
 
-/// Max of lw with its first index, four lanes then combined (same answer as one scan).
+/// Max of lw with its first index (the same answer as one scan with a strict >): eight
+/// lanes, each keeping its first maximum (a lane-wise select, which vectorizes), combined
+/// with ties to the lowest index, then the elements past the last full eight.
 IBVS_INLINE double argmax(const double* lw, long M, long* best) {
-  if (M < 8) {
-    double mx = lw[0];
-    long b = 0;
-    for (long j = 1; j < M; ++j)
-      if (lw[j] > mx) mx = lw[j], b = j;
-    *best = b;
-    return mx;
-  }
-  double mx[4];
-  long bi[4];
-  for (int k = 0; k < 4; ++k) mx[k] = lw[k], bi[k] = k;
-  const long n4 = M / 4 * 4;
-  for (long j = 4; j < n4; j += 4)
-    for (int k = 0; k < 4; ++k) {
-      const bool gt = lw[j + k] > mx[k];
-      mx[k] = gt ? lw[j + k] : mx[k];
-      bi[k] = gt ? j + k : bi[k];
+  long b = 0, j0 = 1;
+  double m = lw[0];
+  if (M >= 16) {
+    V8 mv = vload<V8>(lw);
+    U8 iv = U8{0, 1, 2, 3, 4, 5, 6, 7};
+    U8 jv = iv;
+    const long n8 = M / 8 * 8;
+    for (long j = 8; j < n8; j += 8) {
+      jv += 8;
+      const V8 x = vload<V8>(lw + j);
+      const U8 gt = vmask<V8>(x > mv);
+      mv = vselect(gt, x, mv);
+      iv = (gt & jv) | (~gt & iv);
     }
-  for (long j = n4; j < M; ++j) {
-    const int k = int(j - n4);
-    if (lw[j] > mx[k]) mx[k] = lw[j], bi[k] = j;
+    double ml[8];
+    unsigned long long il[8];
+    std::memcpy(ml, &mv, sizeof ml);
+    std::memcpy(il, &iv, sizeof il);
+    m = ml[0], b = long(il[0]);
+    for (int k = 1; k < 8; ++k)
+      if (ml[k] > m || (ml[k] == m && long(il[k]) < b)) m = ml[k], b = long(il[k]);
+    j0 = n8;
   }
-  double m = mx[0];
-  long b = bi[0];
-  for (int k = 1; k < 4; ++k)
-    if (mx[k] > m || (mx[k] == m && bi[k] < b)) m = mx[k], b = bi[k];
+  for (long j = j0; j < M; ++j)
+    if (lw[j] > m) m = lw[j], b = j;
   *best = b;
-  return m;
+  return lw[b];
 }
 
 /// The loop of both: the inputs copied to locals and the buffers declared
@@ -432,6 +501,247 @@ IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const
   }
 }
 
+// ---- The particles' normals (docs/gpf-kernels.md, "The normal stream") ----
+// Sixteen fixed lanes, each a xoshiro128++ generator (Blackman & Vigna 2018) keyed
+// by the fill's two words through the splitmix64 finalizer; Box-Muller in single
+// precision on every lane, its log, sqrt, sin and cos written out as +, -, *, /
+// and bit moves, then widened to double (exactly). Each path runs the 16 lanes
+// as chunks of its register width (4 on SSE2, 8 on AVX2, 16 on AVX-512): the same
+// operations on every lane, so every path gives the same bits.
+constexpr int kLanes = 16;
+
+/// W of the 16 lanes as one vector (W = 4 on SSE2, 8 on AVX2, 16 on AVX-512: the
+/// path's register width, so nothing spills): float, its bits, signed, half a
+/// vector of floats, and W/2 doubles.
+template <int W>
+struct NL;
+template <>
+struct NL<4> {
+  typedef float F __attribute__((vector_size(16)));
+  typedef std::uint32_t U __attribute__((vector_size(16)));
+  typedef std::int32_t I __attribute__((vector_size(16)));
+  typedef float H __attribute__((vector_size(8)));
+  using D = V2;
+};
+template <>
+struct NL<8> {
+  typedef float F __attribute__((vector_size(32)));
+  typedef std::uint32_t U __attribute__((vector_size(32)));
+  typedef std::int32_t I __attribute__((vector_size(32)));
+  typedef float H __attribute__((vector_size(16)));
+  using D = V4;
+};
+template <>
+struct NL<16> {
+  typedef float F __attribute__((vector_size(64)));
+  typedef std::uint32_t U __attribute__((vector_size(64)));
+  typedef std::int32_t I __attribute__((vector_size(64)));
+  typedef float H __attribute__((vector_size(32)));
+  using D = V8;
+};
+
+template <class T, class E>
+IBVS_INLINE T splat(E x) {
+  T v;
+  for (unsigned i = 0; i < sizeof v / sizeof x; ++i) v[i] = x;
+  return v;
+}
+template <class U>
+IBVS_INLINE U rotl(U x, int k) { return (x << k) | (x >> (32 - k)); }
+template <class F, class U>
+IBVS_INLINE F fselect(U m, F a, F b) { return bitcast<F>((m & bitcast<U>(a)) | (~m & bitcast<U>(b))); }
+
+/// The splitmix64 output function (Steele, Lea & Flood 2014, Stafford's "Mix13"
+/// constants): a bijection of 64 bits whose outputs for consecutive inputs look independent.
+IBVS_INLINE std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+/// xoshiro128++ on W lanes.
+template <int W>
+struct Xoshiro {
+  typename NL<W>::U s0, s1, s2, s3;
+  /// One 32-bit word per lane: the output rotl(s0 + s3, 7) + s0, then the step.
+  IBVS_INLINE typename NL<W>::U next() {
+    const typename NL<W>::U out = rotl(s0 + s3, 7) + s0, t = s1 << 9;
+    s2 ^= s0;
+    s3 ^= s1;
+    s1 ^= s2;
+    s0 ^= s3;
+    s2 ^= t;
+    s3 = rotl(s3, 11);
+    return out;
+  }
+};
+
+/// The 128-bit states of the 16 lanes, lane l: mix64(key0 + (2 l + 1) gamma) and
+/// mix64(key1 + (2 l + 2) gamma), gamma = 2^64 / golden ratio (odd), so distinct lanes
+/// get distinct inputs. An all-zero state would stay zero: it is nudged (one key pair
+/// in 2^128 per lane). Word i of lane l in w[i][l].
+IBVS_INLINE void seed_words(std::uint64_t key0, std::uint64_t key1, std::uint32_t (&w)[4][kLanes]) {
+  constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ULL;
+  for (int l = 0; l < kLanes; ++l) {
+    const std::uint64_t a = mix64(key0 + std::uint64_t(2 * l + 1) * kGamma);
+    const std::uint64_t b = mix64(key1 + std::uint64_t(2 * l + 2) * kGamma);
+    w[0][l] = std::uint32_t(a), w[1][l] = std::uint32_t(a >> 32);
+    w[2][l] = std::uint32_t(b), w[3][l] = std::uint32_t(b >> 32);
+    if ((a | b) == 0) w[0][l] = 1;
+  }
+}
+
+constexpr std::uint32_t kFloatOne = 0x3f800000u;  // bits of 1.0f
+constexpr std::uint32_t kFloatSign = 0x80000000u;
+
+/// log(u) for u in (0, 1]: u = m 2^e with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s),
+/// s = (m - 1) / (m + 1), |s| <= 0.1716, by its series 2 s (1 + s^2/3 + ... + s^8/9)
+/// (truncation 7e-10, below float's 6e-8); e log 2 in two parts (Cody & Waite), the first exact.
+template <int W>
+IBVS_INLINE typename NL<W>::F vlog(typename NL<W>::F u) {
+  using F = typename NL<W>::F;
+  using U = typename NL<W>::U;
+  using I = typename NL<W>::I;
+  const U ub = bitcast<U>(u);
+  F m = bitcast<F>((ub & splat<U>(0x007fffffu)) | splat<U>(kFloatOne));
+  F e = __builtin_convertvector(bitcast<I>(ub >> 23) - splat<I>(127), F);
+  const U big = bitcast<U>(m > splat<F>(1.41421356f));
+  m = fselect(big, splat<F>(0.5f) * m, m);
+  e = fselect(big, e + splat<F>(1.0f), e);
+  const F s = (m - splat<F>(1.0f)) / (m + splat<F>(1.0f));
+  const F z = s * s;
+  F p = splat<F>(1.0f / 9);
+  p = p * z + splat<F>(1.0f / 7);
+  p = p * z + splat<F>(1.0f / 5);
+  p = p * z + splat<F>(1.0f / 3);
+  p = p * z + splat<F>(1.0f);
+  const F lm = (splat<F>(2.0f) * s) * p;
+  return e * splat<F>(0.693359375f) + (e * splat<F>(-2.12194440e-4f) + lm);
+}
+
+/// sqrt(y) for y in [0, 45] by +, -, * only (GCC and Clang have no portable vector
+/// sqrt): 1/sqrt(y) from the halved exponent bits (Lomont's constant, within 3.5 %),
+/// three Newton steps x (3/2 - (y/2) x^2) (error 3.5e-2 -> 1.8e-3 -> 5e-6 -> 4e-11,
+/// below rounding), times y. y = 0 (u = 1) is set aside: its start 1.3e19 would
+/// overflow x^2 and give 0 inf = NaN; it gives 0.
+template <int W>
+IBVS_INLINE typename NL<W>::F vsqrt(typename NL<W>::F y) {
+  using F = typename NL<W>::F;
+  using U = typename NL<W>::U;
+  const U pos = bitcast<U>(y > splat<F>(0.0f));
+  const F yc = fselect(pos, y, splat<F>(1.0f));
+  F x = bitcast<F>(splat<U>(0x5f375a86u) - (bitcast<U>(yc) >> 1));
+  const F h = splat<F>(0.5f) * yc;
+  for (int i = 0; i < 3; ++i) x = x * (splat<F>(1.5f) - h * (x * x));
+  return fselect(pos, yc * x, splat<F>(0.0f));
+}
+
+/// n! as a float (exact up to 13!).
+constexpr float ffact(int n) { return n <= 1 ? 1.0f : float(n) * ffact(n - 1); }
+
+/// sin t and cos t for t in [0, pi/4] by their Taylor series to t^9 / t^10
+/// (truncation 2e-9 / 1e-10), Horner in t^2.
+template <class F>
+IBVS_INLINE void vsincos(F t, F& s, F& c) {
+  const F t2 = t * t;
+  F p = splat<F>(1.0f / ffact(9));
+  p = p * t2 + splat<F>(-1.0f / ffact(7));
+  p = p * t2 + splat<F>(1.0f / ffact(5));
+  p = p * t2 + splat<F>(-1.0f / ffact(3));
+  p = p * t2 + splat<F>(1.0f);
+  s = t * p;
+  F q = splat<F>(-1.0f / ffact(10));
+  q = q * t2 + splat<F>(1.0f / ffact(8));
+  q = q * t2 + splat<F>(-1.0f / ffact(6));
+  q = q * t2 + splat<F>(1.0f / ffact(4));
+  q = q * t2 + splat<F>(-1.0f / ffact(2));
+  c = q * t2 + splat<F>(1.0f);
+}
+
+/// Box-Muller (1958) on W lanes from two words a, b per lane: the radius sqrt(-2 log u),
+/// u = (a >> 1) 2^-31 + 2^-32 in (0, 1] (|x| <= 6.7); the angle t = (pi/4) f, f in [0, 1)
+/// from bits 6..28 of b, then (cos t, sin t) swapped by bit 31 (the reflection in the
+/// diagonal) and each sign set by bits 30 and 29 (the reflections in the axes): a
+/// uniform angle on the whole circle.
+template <int W>
+IBVS_INLINE void box_muller(typename NL<W>::U a, typename NL<W>::U b, typename NL<W>::F& x,
+                            typename NL<W>::F& y) {
+  using F = typename NL<W>::F;
+  using U = typename NL<W>::U;
+  using I = typename NL<W>::I;
+  const F u = __builtin_convertvector(bitcast<I>(a >> 1), F) * splat<F>(0x1p-31f) + splat<F>(0x1p-32f);
+  const F r = vsqrt<W>(splat<F>(-2.0f) * vlog<W>(u));  // -2 log u >= 0
+  const F f = bitcast<F>(((b << 3) >> 9) | splat<U>(kFloatOne)) - splat<F>(1.0f);
+  F s, c;
+  vsincos(splat<F>(0.785398163f) * f, s, c);
+  const U swap = splat<U>(0u) - (b >> 31);
+  const U xb = bitcast<U>(fselect(swap, s, c)) ^ ((b << 1) & splat<U>(kFloatSign));
+  const U yb = bitcast<U>(fselect(swap, c, s)) ^ ((b << 2) & splat<U>(kFloatSign));
+  x = r * bitcast<F>(xb);
+  y = r * bitcast<F>(yb);
+}
+
+/// W floats to doubles (exact), in two halves of the path's double width.
+template <int W>
+IBVS_INLINE void widen(typename NL<W>::F v, double* out) {
+  typename NL<W>::H h[2];
+  std::memcpy(h, &v, sizeof v);
+  using D = typename NL<W>::D;
+  const D lo = __builtin_convertvector(h[0], D), hi = __builtin_convertvector(h[1], D);
+  std::memcpy(out, &lo, sizeof lo);
+  std::memcpy(out + W / 2, &hi, sizeof hi);
+}
+
+/// out[0..n): blocks of 32, out[32 k + l] and out[32 k + 16 + l] lane l's pair k; a
+/// last partial block is computed whole and cut, so a fill is a prefix of a longer one.
+/// The 16 lanes run as 16 / W chunks of W, each its own chain; W = 16 does two blocks
+/// per turn for the same reason.
+template <int W>
+IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* out, long n) {
+  constexpr int C = kLanes / W;
+  std::uint32_t w[4][kLanes];
+  seed_words(key0, key1, w);
+  Xoshiro<W> g[C];
+  for (int c = 0; c < C; ++c) {
+    std::memcpy(&g[c].s0, w[0] + c * W, sizeof g[c].s0);
+    std::memcpy(&g[c].s1, w[1] + c * W, sizeof g[c].s1);
+    std::memcpy(&g[c].s2, w[2] + c * W, sizeof g[c].s2);
+    std::memcpy(&g[c].s3, w[3] + c * W, sizeof g[c].s3);
+  }
+  using F = typename NL<W>::F;
+  const auto block = [&](double* o) IBVS_LAMBDA_INLINE {
+    // One chunk after another: interleaved, 4 chunks overflow SSE2's 16 registers
+    // (and 2 on AVX2 measured no faster).
+#pragma GCC unroll 1
+    for (int c = 0; c < C; ++c) {
+      const auto a = g[c].next(), b = g[c].next();
+      F x, y;
+      box_muller<W>(a, b, x, y);
+      widen<W>(x, o + c * W);
+      widen<W>(y, o + kLanes + c * W);
+    }
+  };
+  long j = 0;
+  if constexpr (W == 16) {
+    for (; j + 4 * kLanes <= n; j += 4 * kLanes) {
+      const auto a0 = g[0].next(), b0 = g[0].next(), a1 = g[0].next(), b1 = g[0].next();
+      F x0, y0, x1, y1;
+      box_muller<W>(a0, b0, x0, y0);
+      box_muller<W>(a1, b1, x1, y1);
+      widen<W>(x0, out + j);
+      widen<W>(y0, out + j + kLanes);
+      widen<W>(x1, out + j + 2 * kLanes);
+      widen<W>(y1, out + j + 3 * kLanes);
+    }
+  }
+  for (; j + 2 * kLanes <= n; j += 2 * kLanes) block(out + j);
+  if (j < n) {
+    double t[2 * kLanes];
+    block(t);
+    std::memcpy(out + j, t, std::size_t(n - j) * sizeof(double));
+  }
+}
+
 /// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
 /// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
 template <bool kV2>
@@ -451,7 +761,7 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 // One set of wrappers per instruction set; the attribute makes the inlined bodies
 // compile for it.
-#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW)                                                                           \
+#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW, NW)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
     return sample_inverse_depth_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                         \
@@ -471,16 +781,19 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
     weights_sums<true, EXPW>(lw, d0, d1, d2, M, mx, a, w, r);                                                     \
     *out = Moments{r[kW], r[kW2], r[k0], r[k1], r[k2], r[k00], r[k11], r[k22], r[k01], r[k02], r[k12]};      \
   }                                                                                                          \
+  ATTR void normals_##SUFFIX(std::uint64_t key0, std::uint64_t key1, double* out, long n) {                 \
+    normals_body<NW>(key0, key1, out, n);                                                                    \
+  }                                                                                                          \
   const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
-                             weights_moments_##SUFFIX};
+                             weights_moments_##SUFFIX, normals_##SUFFIX};
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1
-IBVS_KERNELS(generic, , true, 2)
-IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4)
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 0)
+IBVS_KERNELS(generic, , true, 2, 4)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4, 8)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8, 16)
 #else
-IBVS_KERNELS(generic, , true, 2)
+IBVS_KERNELS(generic, , true, 2, 4)
 #endif
 
 Isa choose() {
@@ -539,5 +852,17 @@ const char* name(Isa isa) {
 }
 
 double exp_fixed(double x) { return exp_body(x); }
+
+void box_muller_fixed(const std::uint32_t* a, const std::uint32_t* b, double* x, double* y) {
+  for (int c = 0; c < kLanes; c += 4) {
+    NL<4>::U av, bv;
+    std::memcpy(&av, a + c, sizeof av);
+    std::memcpy(&bv, b + c, sizeof bv);
+    NL<4>::F xv, yv;
+    box_muller<4>(av, bv, xv, yv);
+    widen<4>(xv, x + c);
+    widen<4>(yv, y + c);
+  }
+}
 
 }  // namespace ibvs::gpf_kernels

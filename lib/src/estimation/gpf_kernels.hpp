@@ -45,6 +45,10 @@ struct Table {
   /// Pass 2: w = exp(a (lw - mx)) and every weighted sum.
   void (*weights_moments)(const double* lw, const double* d0, const double* d1, const double* d2, long M,
                           double mx, double a, double* w, Moments* out);
+  /// out[0..n) = N(0, 1) draws of the stream keyed by (k0, k1) (docs/gpf-kernels.md):
+  /// 16 xoshiro128++ lanes, single-precision Box-Muller; a function of (k0, k1, n) only, a prefix of
+  /// any longer fill, the same bits on every path.
+  void (*normals)(std::uint64_t k0, std::uint64_t k1, double* out, long n);
 };
 
 /// Whether this CPU runs the path.
@@ -58,5 +62,8 @@ const char* name(Isa isa);
 
 /// The exp of the kernels, one value (the same bits as every path's).
 double exp_fixed(double x);
+/// The normals' transform on 16 lanes of words a, b (the generic path's code): lane l's
+/// pair in x[l], y[l]. For tests of chosen words (u = 1, the smallest u).
+void box_muller_fixed(const std::uint32_t* a, const std::uint32_t* b, double* x, double* y);
 
 }  // namespace ibvs::gpf_kernels
