@@ -71,6 +71,7 @@ bool Trial::measure() {
   const NoiseParams& nz = cfg_.noise;
   const bool noisy = nz.pixel_sigma > 0 || nz.outlier_probability > 0;
   const ziggurat::Tables& zig = ziggurat::tables();
+  Rng rng = rng_;  // a local copy keeps the generator's state in registers across the draws
   double px2 = 0, true2 = 0;
   for (Eigen::Index i = 0; i < w.n; ++i) {
     const Eigen::Index u = 2 * i, v = u + 1;
@@ -79,13 +80,13 @@ bool Trial::measure() {
       // One draw per statement: the order of evaluation of constructor
       // arguments is unspecified (GCC and Clang differ).
       if (nz.pixel_sigma > 0) {
-        const double nu = ziggurat::normal(rng_, zig);
-        const double nv = ziggurat::normal(rng_, zig);
+        const double nu = ziggurat::normal(rng, zig);
+        const double nv = ziggurat::normal(rng, zig);
         uv += nz.pixel_sigma * Vec2(nu, nv);
       }
-      if (nz.outlier_probability > 0 && rng_.uniform() < nz.outlier_probability) {
-        const double ou = rng_.uniform(0, cam.width - 1);
-        const double ov = rng_.uniform(0, cam.height - 1);
+      if (nz.outlier_probability > 0 && rng.uniform() < nz.outlier_probability) {
+        const double ou = rng.uniform(0, cam.width - 1);
+        const double ov = rng.uniform(0, cam.height - 1);
         uv = Vec2(ou, ov);
       }
       w.uv.segment<2>(u) = uv;
@@ -99,6 +100,7 @@ bool Trial::measure() {
     px2 += pu * pu + pv * pv;
     true2 += tu * tu + tv * tv;
   }
+  rng_ = rng;
   e_norm_ = w.e.norm();
   e_norm_px_ = std::sqrt(px2);
   e_true_px_ = std::sqrt(true2);
