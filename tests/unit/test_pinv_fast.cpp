@@ -58,6 +58,19 @@ MatX6 random_interaction(Rng& rng, int n) {
   return L;
 }
 
+/// A right-hand side of 2n entries, N(0, 0.1^2) each.
+VecX random_rhs(Rng& rng, int n) {
+  VecX b(2 * n);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = 0.1 * rng.normal();
+  return b;
+}
+
+/// sigma_max / sigma_min of L, by the SVD.
+double condition(const MatX6& L) {
+  const Eigen::JacobiSVD<MatX> svd(L);
+  return svd.singularValues()[0] / svd.singularValues()[5];
+}
+
 }  // namespace
 
 TEST_CASE("inverse_spd6 matches the inverse known by construction, down to cond 1e12", "[pinv][pinv_fast]") {
@@ -168,10 +181,8 @@ TEST_CASE("PinvSolver fast path agrees with the general path on interaction matr
   for (int rep = 0; rep < 500; ++rep) {
     const int n = 3 + rep % 6;
     const MatX6 L = random_interaction(rng, n);
-    VecX b(2 * n);
-    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = 0.1 * rng.normal();
-    const Eigen::JacobiSVD<MatX> svd(L);
-    const double cond = svd.singularValues()[0] / svd.singularValues()[5];
+    const VecX b = random_rhs(rng, n);
+    const double cond = condition(L);
     PinvSolver fast(2 * n), general(2 * n);
     Vec6 x, xg;
     CHECK(fast.solve(L, b, x) == 6);
@@ -193,10 +204,8 @@ TEST_CASE("solve_points: the x of solve() on stack_interaction(s, Z), and the SV
     random_points(rng, n, s, Z);
     MatX6 L(2 * n, 6);
     stack_interaction(s, Z, L);
-    VecX b(2 * n);
-    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = 0.1 * rng.normal();
-    const Eigen::JacobiSVD<MatX> svd(L);
-    const double cond = svd.singularValues()[0] / svd.singularValues()[5];
+    const VecX b = random_rhs(rng, n);
+    const double cond = condition(L);
     PinvSolver points(2 * n), matrix(2 * n);
     Vec6 x, xm;
     CHECK(points.solve_points(s, Z, b, x) == 6);
