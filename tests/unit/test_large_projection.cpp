@@ -85,7 +85,7 @@ struct Depths final : TraceSink {
   std::vector<double> err, excitation, null_norm;
   std::vector<Twist> v;
   void row(const Trial& t) override {
-    err.push_back(t.depth_error_pct().first);
+    err.push_back(t.last_row().depth_error_pct.first);
     excitation.push_back(t.excitation());
     null_norm.push_back(t.null_velocity_norm());
     v.push_back(t.velocity());

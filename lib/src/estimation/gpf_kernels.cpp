@@ -14,7 +14,7 @@
 #include <cstring>
 #include <limits>
 #include <string_view>
-
+#include <type_traits>
 
 namespace ibvs::gpf_kernels {
 namespace {
@@ -514,30 +514,12 @@ constexpr int kLanes = 16;
 /// path's register width, so nothing spills): float, its bits, signed, half a
 /// vector of floats, and W/2 doubles.
 template <int W>
-struct NL;
-template <>
-struct NL<4> {
-  typedef float F __attribute__((vector_size(16)));
-  typedef std::uint32_t U __attribute__((vector_size(16)));
-  typedef std::int32_t I __attribute__((vector_size(16)));
-  typedef float H __attribute__((vector_size(8)));
-  using D = V2;
-};
-template <>
-struct NL<8> {
-  typedef float F __attribute__((vector_size(32)));
-  typedef std::uint32_t U __attribute__((vector_size(32)));
-  typedef std::int32_t I __attribute__((vector_size(32)));
-  typedef float H __attribute__((vector_size(16)));
-  using D = V4;
-};
-template <>
-struct NL<16> {
-  typedef float F __attribute__((vector_size(64)));
-  typedef std::uint32_t U __attribute__((vector_size(64)));
-  typedef std::int32_t I __attribute__((vector_size(64)));
-  typedef float H __attribute__((vector_size(32)));
-  using D = V8;
+struct NL {
+  typedef float F __attribute__((vector_size(4 * W)));
+  typedef std::uint32_t U __attribute__((vector_size(4 * W)));
+  typedef std::int32_t I __attribute__((vector_size(4 * W)));
+  typedef float H __attribute__((vector_size(2 * W)));
+  using D = std::conditional_t<W == 4, V2, std::conditional_t<W == 8, V4, V8>>;
 };
 
 template <class T, class E>

@@ -155,7 +155,7 @@ Status Trial::step(TraceSink* sink) {
   }
 
   ++rows_;
-  last_ = {e_norm_, e_norm_px_, e_true_px_, depth_error_pct()};
+  last_ = {e_norm_, e_norm_px_, e_true_px_, update_depth_errors()};
   if (sink) sink->row(*this);
 
   if (e_norm_ < cfg_.tolerance) {
@@ -228,7 +228,7 @@ double Trial::interaction_condition() const {
 
 double Trial::excitation() const { return ibvs::excitation(ws_.s, v_); }
 
-std::pair<double, double> Trial::depth_error_pct() const {
+std::pair<double, double> Trial::update_depth_errors() {
   double sum = 0, mx = 0;
   for (Eigen::Index i = 0; i < ws_.n; ++i) {
     const double err = ws_.depth_err[i] = 100.0 * std::abs(ws_.zhat[i] - ws_.z[i]) / ws_.z[i];

@@ -42,7 +42,7 @@ struct Workspace {
   VecX s, e;         // measured features, error s - s*
   VecX s_star, z_star;
   VecX zhat, zstd;   // estimator output
-  VecX depth_err;    // 100 |zhat - z| / z per point, this row
+  VecX depth_err;    // 100 |zhat - z| / z per point, of the last row emitted
   VecX unc;          // estimator's relative uncertainties (active estimation)
   MatX6 L, L_star, L_mean;
   MatX extras;       // estimator's extra columns x points
@@ -108,9 +108,6 @@ class Trial {
   const Workspace& workspace() const { return ws_; }
   const TrialSetup& setup() const { return setup_; }
   double path_length() const { return path_; }
-  /// Mean and max of 100 |zhat - z| / z over the points, for the current buffers
-  /// (the per-point values are left in the workspace's depth_err).
-  std::pair<double, double> depth_error_pct() const;
 
   /// The errors of the last row emitted (a stop before a row leaves them as they were).
   struct RowSummary {
@@ -123,6 +120,8 @@ class Trial {
 
  private:
   bool measure();
+  /// The workspace's depth_err (100 |zhat - z| / z per point) for this row, and their mean and max.
+  std::pair<double, double> update_depth_errors();
   /// v_ from the large projection law plus the active term, Le = pinv(L_hat) e; returns the gain.
   double large_projection(const MatX6& L_hat, const Vec6& Le);
   void fail(Status s, std::string why) { status_ = s, reason_ = std::move(why); }

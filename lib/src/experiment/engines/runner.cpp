@@ -77,7 +77,6 @@ std::optional<int> DepthMetrics::settle(double pct) const {
 
 void RowObserver::row(const Trial& t) {
   const Workspace& w = t.workspace();
-  err_ = w.depth_err;  // this row's, with their mean in last_row()
   const double mean = t.last_row().depth_error_pct.first;
   sum_mean_ += mean;
   metrics_.add(t.k(), mean, w.zhat, w.z, w.zstd);
@@ -85,9 +84,9 @@ void RowObserver::row(const Trial& t) {
   if (next_) next_->row(t);
 }
 
-std::pair<double, double> RowObserver::point_percentiles() {
+std::pair<double, double> RowObserver::point_percentiles(const VecX& depth_err) {
   if (rows_ == 0) return {TrialRow::nan, TrialRow::nan};
-  sorted_ = err_;
+  sorted_ = depth_err;
   std::sort(sorted_.data(), sorted_.data() + sorted_.size());
   return {sorted_quantile(sorted_.data(), sorted_.size(), 0.5), sorted_quantile(sorted_.data(), sorted_.size(), 0.9)};
 }
@@ -115,7 +114,7 @@ TrialRow run_one(const Config& c, TrialWorker& w, std::uint64_t k, TraceSink* tr
       row.final_error_norm_px = r.final_error_norm_px;
       row.depth_error_pct_mean = r.depth_error_pct_mean;
       row.depth_error_pct_max = r.depth_error_pct_max;
-      std::tie(row.depth_error_pct_median, row.depth_error_pct_p90) = w.obs.point_percentiles();
+      std::tie(row.depth_error_pct_median, row.depth_error_pct_p90) = w.obs.point_percentiles(w.ws.depth_err);
       row.depth_error_pct_time_mean = w.obs.time_mean();
       row.initial_error_norm_px = w.obs.first_error_norm_px();
       row.final_true_error_norm_px = r.final_true_error_norm_px;

@@ -48,20 +48,21 @@ class DepthMetrics {
 /// an optional trace sink. Buffers are sized once per workspace.
 class RowObserver final : public TraceSink {
  public:
-  explicit RowObserver(Eigen::Index n_points) : err_(n_points), sorted_(n_points) {}
+  explicit RowObserver(Eigen::Index n_points) : sorted_(n_points) {}
   void start(TraceSink* next) {
     next_ = next, rows_ = 0, sum_mean_ = 0, first_px_ = TrialRow::nan;
     metrics_.reset();
   }
   void row(const Trial& t) override;
   const DepthMetrics& metrics() const { return metrics_; }
-  /// Median and 90th percentile over the points of the last row's depth errors.
-  std::pair<double, double> point_percentiles();
+  /// Median and 90th percentile over the points of the last row's depth errors
+  /// (the workspace's depth_err).
+  std::pair<double, double> point_percentiles(const VecX& depth_err);
   double time_mean() const { return rows_ ? sum_mean_ / rows_ : TrialRow::nan; }
   double first_error_norm_px() const { return first_px_; }
 
  private:
-  VecX err_, sorted_;
+  VecX sorted_;
   TraceSink* next_ = nullptr;
   long long rows_ = 0;
   double sum_mean_ = 0, first_px_ = TrialRow::nan;
