@@ -13,11 +13,15 @@ double AdaptiveGain::operator()(double x) const {
 }
 
 double saturate(Twist& v, double vmax, double wmax) {
-  double f = 1.0;
-  const double nv = v.head<3>().norm();
-  const double nw = v.tail<3>().norm();
-  if (vmax > 0 && nv > vmax) f = std::min(f, vmax / nv);
-  if (wmax > 0 && nw > wmax) f = std::min(f, wmax / nw);
+  double f = 1.0;  // the norms only where a limit is set (most configs set none)
+  if (vmax > 0) {
+    const double nv = v.head<3>().norm();
+    if (nv > vmax) f = std::min(f, vmax / nv);
+  }
+  if (wmax > 0) {
+    const double nw = v.tail<3>().norm();
+    if (nw > wmax) f = std::min(f, wmax / nw);
+  }
   if (f < 1.0) v *= f;
   return f;
 }

@@ -44,12 +44,18 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
 
 bool Trial::measure() {
   auto& w = ws_;
-  const Pinhole& cam = cfg_.camera;
+  // Local copies of the camera and the pose, and raw pointers: the stores into
+  // the workspace cannot alias them, so nothing is reloaded per point.
+  const Pinhole cam = cfg_.camera;
+  const SE3 cMo = cMo_;
+  const Eigen::Index n = w.n;
+  const double* P = setup_.points.data();
+  double *Xc = w.X_c.data(), *z = w.z.data(), *s_true = w.s_true.data(), *uvm = w.uv.data();
   // One projection per point serves the visibility test, s_true and the pixels
   // (the same divisions visible() and project() would each do again).
-  for (Eigen::Index i = 0; i < w.n; ++i) {
-    const Vec3 X = cMo_.act(setup_.points.col(i));
-    w.X_c.col(i) = X;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Vec3 X = cMo.act(Eigen::Map<const Vec3>(P + 3 * i));
+    Eigen::Map<Vec3>(Xc + 3 * i) = X;
     if (!(X.z() > kMinDepth)) {
       fail(Status::feature_lost, fmt::format("point {} went behind the camera at iteration {}", i, k_));
       return false;
@@ -60,9 +66,9 @@ bool Trial::measure() {
       fail(Status::feature_lost, fmt::format("point {} left the image at iteration {}", i, k_));
       return false;
     }
-    w.z[i] = X.z();
-    w.s_true.segment<2>(2 * i) = s_i;
-    w.uv.segment<2>(2 * i) = uv;
+    z[i] = X.z();
+    Eigen::Map<Vec2>(s_true + 2 * i) = s_i;
+    Eigen::Map<Vec2>(uvm + 2 * i) = uv;
   }
 
   // Fixed order of draws: per point, pixel noise (u, v), then the outlier test.
@@ -70,13 +76,11 @@ bool Trial::measure() {
   // the polar method's time; since 2026-12-19, docs/performance.md).
   const NoiseParams& nz = cfg_.noise;
   const bool noisy = nz.pixel_sigma > 0 || nz.outlier_probability > 0;
-  const ziggurat::Tables& zig = ziggurat::tables();
-  Rng rng = rng_;  // a local copy keeps the generator's state in registers across the draws
-  double px2 = 0, true2 = 0;
-  for (Eigen::Index i = 0; i < w.n; ++i) {
-    const Eigen::Index u = 2 * i, v = u + 1;
-    if (noisy) {
-      Vec2 uv = w.uv.segment<2>(u);
+  if (noisy) {
+    const ziggurat::Tables& zig = ziggurat::tables();
+    Rng rng = rng_;  // a local copy keeps the generator's state in registers across the draws
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Map<Vec2> uv(uvm + 2 * i);
       // One draw per statement: the order of evaluation of constructor
       // arguments is unspecified (GCC and Clang differ).
       if (nz.pixel_sigma > 0) {
@@ -89,18 +93,28 @@ bool Trial::measure() {
         const double ov = rng.uniform(0, cam.height - 1);
         uv = Vec2(ou, ov);
       }
-      w.uv.segment<2>(u) = uv;
     }
-    w.s[u] = (w.uv[u] - cam.cx) / cam.fx;  // Pinhole::to_normalized
-    w.s[v] = (w.uv[v] - cam.cy) / cam.fy;
-    w.e[u] = w.s[u] - w.s_star[u];
-    w.e[v] = w.s[v] - w.s_star[v];
-    const double pu = cam.fx * w.e[u], pv = cam.fy * w.e[v];
-    const double tu = cam.fx * (w.s_true[u] - w.s_star[u]), tv = cam.fy * (w.s_true[v] - w.s_star[v]);
-    px2 += pu * pu + pv * pv;
-    true2 += tu * tu + tv * tv;
+    rng_ = rng;
   }
-  rng_ = rng;
+
+  // s = to_normalized(uv), e = s - s*, and the pixel norms, u and v in the two
+  // lanes of one Array2d (each lane the same operations as written per coordinate).
+  using A2 = Eigen::Array2d;
+  const A2 c(cam.cx, cam.cy), f(cam.fx, cam.fy);
+  const double* s_star = w.s_star.data();
+  double *s = w.s.data(), *e = w.e.data();
+  double px2 = 0, true2 = 0;
+  for (Eigen::Index u = 0; u < 2 * n; u += 2) {
+    const A2 ss = Eigen::Map<const A2>(s_star + u);
+    const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;  // Pinhole::to_normalized
+    const A2 ei = si - ss;
+    Eigen::Map<A2>(s + u) = si;
+    Eigen::Map<A2>(e + u) = ei;
+    const A2 p = f * ei, t = f * (Eigen::Map<const A2>(s_true + u) - ss);
+    const A2 p2 = p * p, t2 = t * t;
+    px2 += p2[0] + p2[1];
+    true2 += t2[0] + t2[1];
+  }
   e_norm_ = w.e.norm();
   e_norm_px_ = std::sqrt(px2);
   e_true_px_ = std::sqrt(true2);
@@ -115,10 +129,15 @@ Status Trial::step(TraceSink* sink) {
   const Frame frame{k_, w.s, w.z, w.z_star, cMc_prev_, v_prev_};
   w.estimator->estimate(frame, rng_, w.zhat, w.zstd);
   if (w.extras.rows() > 0) w.estimator->extra_values(w.extras);
-  for (Eigen::Index i = 0; i < w.n; ++i) {
-    if (!(std::isfinite(w.zhat[i]) && w.zhat[i] > 0)) {
-      fail(Status::diverged, fmt::format("estimated depth of point {} is {} at iteration {}", i, w.zhat[i], k_));
-      return status_;
+  const auto usable = [](double zh) { return std::isfinite(zh) & (zh > 0); };
+  bool all_usable = true;  // one pass without branches; the message's loop only on failure
+  for (Eigen::Index i = 0; i < w.n; ++i) all_usable &= usable(w.zhat[i]);
+  if (!all_usable) {
+    for (Eigen::Index i = 0; i < w.n; ++i) {
+      if (!usable(w.zhat[i])) {
+        fail(Status::diverged, fmt::format("estimated depth of point {} is {} at iteration {}", i, w.zhat[i], k_));
+        return status_;
+      }
     }
   }
 
@@ -149,7 +168,9 @@ Status Trial::step(TraceSink* sink) {
     gain_ = control_law(cfg_.control, Le, v_);
     null_norm_ = 0;
   }
-  if (!v_.allFinite()) {
+  bool finite = true;  // not allFinite(): its unrolled compare chain cost 80 instructions here
+  for (int j = 0; j < 6; ++j) finite &= std::isfinite(v_[j]);
+  if (!finite) {
     fail(Status::diverged, fmt::format("non-finite velocity at iteration {}", k_));
     return status_;
   }
@@ -169,6 +190,7 @@ Status Trial::step(TraceSink* sink) {
     // exactly, wMc <- wMc exp(v dt), i.e. cMo <- exp(v dt)^-1 cMo.
     Twist v_exec = v_;
     const NoiseParams& nz = cfg_.noise;
+    const bool actuation_noise = nz.velocity_sigma_v > 0 || nz.velocity_sigma_w > 0;
     if (nz.velocity_sigma_v > 0)
       for (int j = 0; j < 3; ++j) v_exec[j] += nz.velocity_sigma_v * ziggurat::normal(rng_);
     if (nz.velocity_sigma_w > 0)
@@ -178,7 +200,7 @@ Status Trial::step(TraceSink* sink) {
     const SE3 cMcprev = cprevMc.inverse();
     cMo_ = cMcprev * cMo_;
     path_ += cprevMc.translation().norm();
-    cMc_prev_ = (v_exec == v_) ? cMcprev : SE3::exp(v_ * dt).inverse();  // commanded motion
+    cMc_prev_ = actuation_noise ? SE3::exp(v_ * dt).inverse() : cMcprev;  // commanded motion
     v_prev_ = v_;
     ++k_;
   }
@@ -229,13 +251,26 @@ double Trial::interaction_condition() const {
 double Trial::excitation() const { return ibvs::excitation(ws_.s, v_); }
 
 std::pair<double, double> Trial::update_depth_errors() {
+  // Two points per Array2d (each lane the scalar formula), summed in point order.
+  using A2 = Eigen::Array2d;
+  const Eigen::Index n = ws_.n;
+  const double *zh = ws_.zhat.data(), *z = ws_.z.data();
+  double* err = ws_.depth_err.data();
   double sum = 0, mx = 0;
-  for (Eigen::Index i = 0; i < ws_.n; ++i) {
-    const double err = ws_.depth_err[i] = 100.0 * std::abs(ws_.zhat[i] - ws_.z[i]) / ws_.z[i];
-    sum += err;
-    mx = std::max(mx, err);
+  Eigen::Index i = 0;
+  for (; i + 1 < n; i += 2) {
+    const A2 zi = Eigen::Map<const A2>(z + i);
+    const A2 ei = 100.0 * (Eigen::Map<const A2>(zh + i) - zi).abs() / zi;
+    Eigen::Map<A2>(err + i) = ei;
+    sum += ei[0], sum += ei[1];
+    mx = std::max(std::max(mx, ei[0]), ei[1]);
   }
-  return {ws_.n ? sum / static_cast<double>(ws_.n) : 0.0, mx};
+  if (i < n) {
+    const double ei = err[i] = 100.0 * std::abs(zh[i] - z[i]) / z[i];
+    sum += ei;
+    mx = std::max(mx, ei);
+  }
+  return {n ? sum / static_cast<double>(n) : 0.0, mx};
 }
 
 TrialResult run_trial(const Config& c, Workspace& ws, const TrialSetup& setup, TraceSink* sink,
