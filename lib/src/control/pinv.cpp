@@ -263,25 +263,41 @@ void over_points(const VecX& s, const VecX& iz, const VecX& b, Lanes& lanes, Tai
 }
 
 /// Lane 0 + lane 1, + the odd point's term where there is one (two versions, so
-/// an even count does not pay for adding zeros).
+/// an even count does not pay for adding zeros), for two sums p and q at once:
+/// {p0 + p1, q0 + q1} in one vector addition, the same value per lane as the
+/// scalar p[0] + p[1] (the transposes are two shuffles).
 struct Even {
-  double operator()(V2 v, double) const { return v[0] + v[1]; }
+  V2 operator()(V2 p, V2 q, double, double) const { return V2{p[0], q[0]} + V2{p[1], q[1]}; }
 };
 struct Odd {
-  double operator()(V2 v, double t) const { return (v[0] + v[1]) + t; }
+  V2 operator()(V2 p, V2 q, double tp, double tq) const { return (V2{p[0], q[0]} + V2{p[1], q[1]}) + V2{tp, tq}; }
 };
+
+/// Entries (i, j) and (i + 1, j) of a column-major matrix or vector from the two lanes.
+template <class M>
+void put(M& A, int i, int j, V2 v) {
+  A(i, j) = v[0], A(i + 1, j) = v[1];
+}
 
 template <class Total>
 void assemble(const PointSums<V2>& p, const PointSums<double>& q, Total t, Mat6& A, Vec6& g) {
-  const double a00 = t(p.a00, q.a00), a03 = t(p.a03, q.a03);
-  A(0, 0) = a00, A(0, 1) = 0, A(0, 2) = t(p.a02, q.a02), A(0, 3) = a03, A(0, 4) = t(p.a04, q.a04),
-  A(0, 5) = t(p.a05, q.a05);
-  A(1, 1) = a00, A(1, 2) = t(p.a12, q.a12), A(1, 3) = t(p.a13, q.a13), A(1, 4) = -a03, A(1, 5) = t(p.a15, q.a15);
-  A(2, 2) = t(p.a22, q.a22), A(2, 3) = t(p.a23, q.a23), A(2, 4) = t(p.a24, q.a24), A(2, 5) = 0;
-  A(3, 3) = t(p.a33, q.a33), A(3, 4) = t(p.a34, q.a34), A(3, 5) = t(p.a35, q.a35);
-  A(4, 4) = t(p.a44, q.a44), A(4, 5) = t(p.a45, q.a45);
-  A(5, 5) = t(p.a55, q.a55);
-  g << t(p.g0, q.g0), t(p.g1, q.g1), t(p.g2, q.g2), t(p.g3, q.g3), t(p.g4, q.g4), t(p.g5, q.g5);
+  // The 17 distinct sums of A's upper triangle and the 6 of g, paired so that
+  // most pairs land in adjacent entries of a column.
+  const V2 a00_22 = t(p.a00, p.a22, q.a00, q.a22), a02_12 = t(p.a02, p.a12, q.a02, q.a12);
+  const V2 a03_13 = t(p.a03, p.a13, q.a03, q.a13), a23_33 = t(p.a23, p.a33, q.a23, q.a33);
+  const V2 a04_44 = t(p.a04, p.a44, q.a04, q.a44), a24_34 = t(p.a24, p.a34, q.a24, q.a34);
+  const V2 a05_15 = t(p.a05, p.a15, q.a05, q.a15), a45_55 = t(p.a45, p.a55, q.a45, q.a55);
+  const V2 a35_g0 = t(p.a35, p.g0, q.a35, q.g0);
+  const V2 g12 = t(p.g1, p.g2, q.g1, q.g2), g34 = t(p.g3, p.g4, q.g3, q.g4);
+  const double g5 = t(p.g5, p.g5, q.g5, q.g5)[0];
+  const double a00 = a00_22[0], a03 = a03_13[0];
+  A(0, 0) = a00;
+  put(A, 0, 1, V2{0, a00});  // A01 = 0, A11 = A00
+  put(A, 0, 2, a02_12), A(2, 2) = a00_22[1];
+  put(A, 0, 3, a03_13), put(A, 2, 3, a23_33);
+  A(0, 4) = a04_44[0], A(1, 4) = -a03, put(A, 2, 4, a24_34), A(4, 4) = a04_44[1];
+  put(A, 0, 5, a05_15), A(2, 5) = 0, A(3, 5) = a35_g0[0], put(A, 4, 5, a45_55);
+  g << a35_g0[1], g12[0], g12[1], g34[0], g34[1], g5;
 }
 
 void point_normal_equations(const VecX& s, const VecX& iz, const VecX& b, Mat6& A, Vec6& g) {
@@ -296,7 +312,8 @@ void point_normal_equations(const VecX& s, const VecX& iz, const VecX& b, Mat6& 
 
 template <class Total>
 Vec6 assemble(const PointResidual<V2>& p, const PointResidual<double>& q, Total t) {
-  return Vec6(t(p.h0, q.h0), t(p.h1, q.h1), t(p.h2, q.h2), t(p.h3, q.h3), t(p.h4, q.h4), t(p.h5, q.h5));
+  const V2 h01 = t(p.h0, p.h1, q.h0, q.h1), h23 = t(p.h2, p.h3, q.h2, q.h3), h45 = t(p.h4, p.h5, q.h4, q.h5);
+  return Vec6(h01[0], h01[1], h23[0], h23[1], h45[0], h45[1]);
 }
 
 Vec6 point_residual_normal(const VecX& s, const VecX& iz, const VecX& b, const Vec6& x) {

@@ -1,4 +1,5 @@
 // estimator "true": the real depth of every point (an oracle; the ideal case).
+#include <cassert>
 #include <limits>
 
 #include "ibvs/estimation/registry.hpp"
@@ -9,8 +10,13 @@ namespace {
 class TrueDepth final : public DepthEstimator {
  public:
   void estimate(const Frame& f, Rng&, VecX& zhat, VecX& zstd) override {
-    zhat = f.z_true;
-    zstd.setConstant(std::numeric_limits<double>::quiet_NaN());
+    // Plain loops over buffers sized by the workspace (Eigen's assignment checks
+    // and resizes first: half this call's cost for four points).
+    const Eigen::Index n = zhat.size();
+    assert(f.z_true.size() == n && zstd.size() == n);
+    const double* z = f.z_true.data();
+    double *zh = zhat.data(), *sd = zstd.data();
+    for (Eigen::Index i = 0; i < n; ++i) zh[i] = z[i], sd[i] = std::numeric_limits<double>::quiet_NaN();
   }
 };
 

@@ -129,7 +129,8 @@ Status Trial::step(TraceSink* sink) {
   const Frame frame{k_, w.s, w.z, w.z_star, cMc_prev_, v_prev_};
   w.estimator->estimate(frame, rng_, w.zhat, w.zstd);
   if (w.extras.rows() > 0) w.estimator->extra_values(w.extras);
-  const auto usable = [](double zh) { return std::isfinite(zh) & (zh > 0); };
+  // Finite and positive: 0 < z <= DBL_MAX (NaN fails both).
+  const auto usable = [](double zh) { return (zh > 0) & (zh <= std::numeric_limits<double>::max()); };
   bool all_usable = true;  // one pass without branches; the message's loop only on failure
   for (Eigen::Index i = 0; i < w.n; ++i) all_usable &= usable(w.zhat[i]);
   if (!all_usable) {
