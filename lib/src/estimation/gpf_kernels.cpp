@@ -114,7 +114,7 @@ IBVS_INLINE V2 select2(U2 m, V2 a, V2 b) { return bitcast<V2>((m & bitcast<U2>(a
 
 IBVS_INLINE V2 floor_small2(V2 v) {
   const V2 r = (v + splat2(0x1.8p52)) - splat2(0x1.8p52);
-  return select2(mask2(r > v), r - splat2(1.0), r);
+  return r > v ? r - splat2(1.0) : r;
 }
 IBVS_INLINE V2 pow2i2(V2 b) {
   const U2 e = bitcast<U2>((b + splat2(1023.0)) + splat2(0x1p52)) - bitcast<U2>(splat2(0x1p52));
@@ -123,8 +123,8 @@ IBVS_INLINE V2 pow2i2(V2 b) {
 
 /// exp_body on two lanes: the same operations, in the same order, on each.
 IBVS_INLINE V2 exp_body2(V2 x0) {
-  V2 x = select2(mask2(x0 < splat2(709.784)), x0, splat2(709.784));
-  x = select2(mask2(x > splat2(-709.784)), x, splat2(-709.784));
+  V2 x = x0 < splat2(709.784) ? x0 : splat2(709.784);
+  x = x > splat2(-709.784) ? x : splat2(-709.784);
   V2 fx = splat2(1.4426950408889634073599) * x;
   fx = fx + splat2(0.5);
   fx = floor_small2(fx);
@@ -153,7 +153,7 @@ IBVS_INLINE V2 exp_body2(V2 x0) {
   out = out * c;
   out = out * c;
   out = out * pow2i2(((fx - b) - b) - b);
-  return select2(mask2(out > x0), out, x0);
+  return out > x0 ? out : x0;
 }
 
 /// Four doubles (the AVX2 path's exp; only ever inlined into code compiled for
@@ -197,7 +197,7 @@ IBVS_INLINE V vselect(U m, V a, V b) { return bitcast<V>((m & bitcast<U>(a)) | (
 template <class V>
 IBVS_INLINE V vfloor_small(V v) {
   const V r = (v + vsplat<V>(0x1.8p52)) - vsplat<V>(0x1.8p52);
-  return vselect(vmask<V>(r > v), r - vsplat<V>(1.0), r);
+  return r > v ? r - vsplat<V>(1.0) : r;
 }
 template <class V>
 IBVS_INLINE V vpow2i(V b) {
@@ -209,8 +209,8 @@ IBVS_INLINE V vpow2i(V b) {
 /// exp_body on the lanes of V (V2, V4): the same operations, in the same order, on each.
 template <class V>
 IBVS_INLINE V vexp(V x0) {
-  V x = vselect(vmask<V>(x0 < vsplat<V>(709.784)), x0, vsplat<V>(709.784));
-  x = vselect(vmask<V>(x > vsplat<V>(-709.784)), x, vsplat<V>(-709.784));
+  V x = x0 < vsplat<V>(709.784) ? x0 : vsplat<V>(709.784);
+  x = x > vsplat<V>(-709.784) ? x : vsplat<V>(-709.784);
   V fx = vsplat<V>(1.4426950408889634073599) * x;
   fx = fx + vsplat<V>(0.5);
   fx = vfloor_small(fx);
@@ -239,7 +239,7 @@ IBVS_INLINE V vexp(V x0) {
   out = out * c;
   out = out * c;
   out = out * vpow2i(((fx - b) - b) - b);
-  return vselect(vmask<V>(out > x0), out, x0);
+  return out > x0 ? out : x0;
 }
 
 /// The weight of sample j: w = exp(a (lw - mx)). A last odd element is Eigen's
@@ -316,16 +316,18 @@ IBVS_INLINE void weights_sums_wide(const double* lw, const double* d0, const dou
   if constexpr (E == 8) {
     long j = 0;
     for (; j + 16 <= n2; j += 16) {
-      const V8 x0 = vsplat<V8>(a) * (vload<V8>(lw + j) - vsplat<V8>(mx));
-      const V8 x1 = vsplat<V8>(a) * (vload<V8>(lw + j + 8) - vsplat<V8>(mx));
+      // a and mx as scalar operands (broadcast by the operation: an embedded
+      // broadcast on AVX-512); splat vectors here were rebuilt lane by lane every turn.
+      const V8 x0 = a * (vload<V8>(lw + j) - mx);
+      const V8 x1 = a * (vload<V8>(lw + j + 8) - mx);
       vstore(w + j, vexp(x0));
       vstore(w + j + 8, vexp(x1));
     }
     for (; j < n2; ++j) w[j] = weight(lw, j, mx, a);
   } else {
     long j = 0;
-    for (; j + 4 <= n2; j += 4) vstore(w + j, vexp(vsplat<V4>(a) * (vload<V4>(lw + j) - vsplat<V4>(mx))));
-    for (; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+    for (; j + 4 <= n2; j += 4) vstore(w + j, vexp(a * (vload<V4>(lw + j) - mx)));
+    for (; j < n2; j += 2) store2(w + j, exp_body2(a * (load2(lw + j) - mx)));
   }
   V4 acc[K], T[K];
   const auto quad = [&](long j, V4* t) IBVS_LAMBDA_INLINE {
@@ -387,7 +389,7 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
   } else {
     // Weights first, two lanes at a time by exp_body2, then the sums (the generic
     // path; the wide paths reach here only for M < 4).
-    for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(splat2(a) * (load2(lw + j) - splat2(mx))));
+    for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(a * (load2(lw + j) - mx)));
     // Eigen's two packets as two 2-lane accumulators per sum: A holds (p0, p1),
     // B (p2, p3). Lane-wise these are the same operations as four scalar partial
     // sums, but the generic (SSE2) build runs them two at a time.
