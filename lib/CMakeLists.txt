@@ -10,10 +10,12 @@ target_link_libraries(ibvs_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nloh
 # The CLI's own options (warnings, sanitizers) apply to everything linking the library.
 target_link_libraries(ibvs_lib INTERFACE ibvs_options)
 set_target_properties(ibvs_lib PROPERTIES OUTPUT_NAME ibvs POSITION_INDEPENDENT_CODE ON)
-# The gpf's kernels are compiled for several instruction sets in one unit and
-# must give the same bits on each: no FMA contraction (docs/gpf-kernels.md).
-# -Wno-psabi: its 4-wide vector helpers are only inlined into the AVX2 path.
+# The gpf's kernels and the pseudo-inverse's point path are compiled for several
+# instruction sets in one unit (ibvs/platform/isa.hpp) and must give the same
+# bits on each: no FMA contraction (docs/gpf-kernels.md, docs/performance.md).
+# -Wno-psabi: the kernels' 4-wide vector helpers are only inlined into the AVX2 path.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/estimation/gpf_kernels.cpp
+                            ${CMAKE_CURRENT_SOURCE_DIR}/src/control/pinv.cpp
                             PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
 
 # The MPI engine beside the other engines, its own target so that only what

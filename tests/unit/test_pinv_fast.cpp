@@ -5,7 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,7 @@
 #include "ibvs/control/control_law.hpp"
 #include "ibvs/control/pinv.hpp"
 #include "ibvs/features/interaction.hpp"
+#include "ibvs/platform/isa.hpp"
 #include "ibvs/random/rng.hpp"
 #include "support/random_matrix.hpp"
 #include "ibvs/sim/trial.hpp"
@@ -218,6 +221,52 @@ TEST_CASE("solve_points: the x of solve() on stack_interaction(s, Z), and the SV
     CHECK((x - xm).norm() <= 100 * kEps * cond * norm2(P) * b.norm());
   }
   CHECK(blocks > 400);  // the closed forms are the path taken, not the fallback
+}
+
+TEST_CASE("solve_points: every supported instruction-set path gives the generic path's bits", "[pinv][pinv_fast][isa]") {
+  // Random scenes of 1 to 12 points (odd counts take the lane sums' tail), a
+  // rank-deficient one (the fallback), and far-off and near depths; a path this
+  // CPU lacks is refused.
+  Rng rng(56, 0);
+  int compared = 0;
+  const auto same_bits = [&](const VecX& s, const VecX& Z, const VecX& b) {
+    PinvSolver ref(s.size());
+    Vec6 x0;
+    const int r0 = ref.solve_points(s, Z, b, x0, isa::Isa::generic);
+    for (int i = 1; i < isa::kCount; ++i) {
+      const auto path = isa::Isa(i);
+      PinvSolver solver(s.size());
+      Vec6 x = Vec6::Constant(std::numeric_limits<double>::quiet_NaN());
+      if (!isa::supported(path)) {
+        CHECK_THROWS_AS(solver.solve_points(s, Z, b, x, path), std::invalid_argument);
+        continue;
+      }
+      INFO("path " << isa::name(path) << ", " << Z.size() << " points");
+      CHECK(solver.solve_points(s, Z, b, x, path) == r0);
+      CHECK(solver.last_used_blocks() == ref.last_used_blocks());
+      for (int j = 0; j < 6; ++j) CHECK(std::memcmp(&x[j], &x0[j], sizeof(double)) == 0);
+      ++compared;
+    }
+  };
+  for (int rep = 0; rep < 600; ++rep) {
+    const int n = 1 + rep % 12;
+    VecX s, Z;
+    random_points(rng, n, s, Z);
+    if (rep % 50 == 0) Z *= 1e3;  // far off: ill-conditioned, the general path
+    same_bits(s, Z, random_rhs(rng, n));
+  }
+  VecX s(6), Z(3), b(6);
+  s << -0.1, 0.05, 0.0, 0.05, 0.1, 0.05;  // three collinear points: rank 5
+  Z << 1.0, 1.0, 1.0;
+  b << 0.01, -0.02, 0.005, 0.01, -0.01, 0.002;
+  same_bits(s, Z, b);
+  // Which paths were compared depends on the CPU; the default one is the best supported.
+  PinvSolver a(6), d(6);
+  Vec6 xa, xd;
+  a.solve_points(s, Z, b, xa, isa::best());
+  d.solve_points(s, Z, b, xd);
+  CHECK(std::memcmp(xa.data(), xd.data(), sizeof xa) == 0);
+  if (isa::best() != isa::Isa::generic) CHECK(compared > 0);
 }
 
 TEST_CASE("solve_points falls back on rank-deficient points like the matrix path", "[pinv][pinv_fast]") {

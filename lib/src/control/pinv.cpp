@@ -3,8 +3,16 @@
 #include "ibvs/features/interaction.hpp"
 
 #include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace ibvs {
+
+// The point path's helpers are inlined into each instruction set's wrapper
+// (fast_points_* below), so that each compiles them for its own target.
+#define IBVS_INLINE [[gnu::always_inline]] inline
+#define IBVS_LAMBDA_INLINE __attribute__((always_inline))
 
 Mat6X pinv(const MatX6& L, double threshold) {
   // Thin U/V need a dynamic column count in Eigen's JacobiSVD (it asserts otherwise).
@@ -25,7 +33,7 @@ namespace {
 /// Inverse of a symmetric 3x3 matrix (upper triangle read) by cofactors, with
 /// its leading principal minors m00, m00 m11 - m01^2 and det checked positive.
 template <class M3>
-bool inverse_spd3(const M3& M, Mat3& Mi) {
+IBVS_INLINE bool inverse_spd3(const M3& M, Mat3& Mi) {
   const double c00 = M(1, 1) * M(2, 2) - M(1, 2) * M(1, 2);
   const double c01 = M(0, 2) * M(1, 2) - M(0, 1) * M(2, 2);
   const double c02 = M(0, 1) * M(1, 2) - M(0, 2) * M(1, 1);
@@ -162,7 +170,7 @@ struct Blocks {
   Mat3 Pi, K, Ti;
   double trace_Pi = 0, trace_Ai = 0;
 
-  bool factor(const Mat6& A) {
+  IBVS_INLINE bool factor(const Mat6& A) {
     const auto Q = A.topRightCorner<3, 3>();  // blocks read in place: no copies
     if (!inverse_spd3(A.topLeftCorner<3, 3>(), Pi)) return false;
     K.noalias() = Pi * Q;
@@ -180,11 +188,12 @@ struct Blocks {
     return true;
   }
 
-  Vec6 solve(const Vec6& v) const {
+  IBVS_INLINE Vec6 solve(const Vec6& v) const {
     const Vec3 v1 = v.head<3>();
     const Vec3 y2 = Ti * (v.tail<3>() - K.transpose() * v1);
-    Vec6 y;
-    y << Pi * v1 - K * y2, y2;
+    const Vec3 y1 = Pi * v1 - K * y2;
+    Vec6 y;  // not the comma initializer: GCC called it out of line, for the default target
+    y[0] = y1[0], y[1] = y1[1], y[2] = y1[2], y[3] = y2[0], y[4] = y2[1], y[5] = y2[2];
     return y;
   }
 };
@@ -192,7 +201,7 @@ struct Blocks {
 /// The fast path shared by solve() and solve_points(): x = A^-1 g by blocks, one
 /// refinement step on r(x) = L^T (b - L x), under the bounds explained above.
 template <class Residual>
-bool block_solve(const Mat6& A, const Vec6& g, const Residual& residual, Vec6& x) {
+IBVS_INLINE bool block_solve(const Mat6& A, const Vec6& g, const Residual& residual, Vec6& x) {
   Blocks f;
   const double trace_P = A(0, 0) + A(1, 1) + A(2, 2);
   if (!f.factor(A) || !(A.trace() * f.trace_Ai * trace_P * f.trace_Pi <= kBlockCondLimit)) return false;
@@ -220,7 +229,7 @@ struct PointSums {
   T a00{}, a02{}, a03{}, a04{}, a05{}, a12{}, a13{}, a15{}, a22{}, a23{}, a24{}, a33{}, a34{}, a35{}, a44{}, a45{},
       a55{}, g0{}, g1{}, g2{}, g3{}, g4{}, g5{};
 
-  void add(T x, T y, T a, T eu, T ev) {
+  IBVS_INLINE void add(T x, T y, T a, T eu, T ev) {
     const T xx = x * x, yy = y * y, xy = x * y, aa = a * a, ax = a * x, ay = a * y, rho = xx + yy;
     const T px = 1 + xx, py = 1 + yy;
     a00 += aa, a02 -= x * aa, a03 -= ax * y, a04 += a * px, a05 -= ay;
@@ -239,7 +248,7 @@ template <class T>
 struct PointResidual {
   T h0{}, h1{}, h2{}, h3{}, h4{}, h5{};
 
-  void add(T px, T py, T iz, T bu, T bv, const Vec6& x) {
+  IBVS_INLINE void add(T px, T py, T iz, T bu, T bv, const Vec6& x) {
     const T l2u = px * iz, l3u = px * py, l4u = -(1 + px * px);  // row u: -iz, 0, l2u, l3u, l4u, py
     const T l2v = py * iz, l3v = 1 + py * py, l4v = -px * py;    // row v: 0, -iz, l2v, l3v, l4v, -px
     const T ru = bu - (-iz * x[0] + l2u * x[2] + l3u * x[3] + l4u * x[4] + py * x[5]);
@@ -253,7 +262,7 @@ struct PointResidual {
 /// Calls f.add(x, y, 1/Z, b_u, b_v, ...) for points 2j and 2j + 1 in the lanes
 /// of `lanes`, and for an odd last point on `tail` (iz = 1/Z, taken once for both passes).
 template <class Lanes, class Tail, class... Extra>
-void over_points(const VecX& s, const VecX& iz, const VecX& b, Lanes& lanes, Tail& tail, const Extra&... extra) {
+IBVS_INLINE void over_points(const VecX& s, const VecX& iz, const VecX& b, Lanes& lanes, Tail& tail, const Extra&... extra) {
   const Eigen::Index n = iz.size();
   Eigen::Index i = 0;
   for (; i + 1 < n; i += 2)
@@ -280,7 +289,7 @@ void put(M& A, int i, int j, V2 v) {
 }
 
 template <class Total>
-void assemble(const PointSums<V2>& p, const PointSums<double>& q, Total t, Mat6& A, Vec6& g) {
+IBVS_INLINE void assemble(const PointSums<V2>& p, const PointSums<double>& q, Total t, Mat6& A, Vec6& g) {
   // The 17 distinct sums of A's upper triangle and the 6 of g, paired so that
   // most pairs land in adjacent entries of a column.
   const V2 a00_22 = t(p.a00, p.a22, q.a00, q.a22), a02_12 = t(p.a02, p.a12, q.a02, q.a12);
@@ -300,7 +309,7 @@ void assemble(const PointSums<V2>& p, const PointSums<double>& q, Total t, Mat6&
   g << a35_g0[1], g12[0], g12[1], g34[0], g34[1], g5;
 }
 
-void point_normal_equations(const VecX& s, const VecX& iz, const VecX& b, Mat6& A, Vec6& g) {
+IBVS_INLINE void point_normal_equations(const VecX& s, const VecX& iz, const VecX& b, Mat6& A, Vec6& g) {
   PointSums<V2> p;
   PointSums<double> q;
   over_points(s, iz, b, p, q);
@@ -311,16 +320,50 @@ void point_normal_equations(const VecX& s, const VecX& iz, const VecX& b, Mat6& 
 }
 
 template <class Total>
-Vec6 assemble(const PointResidual<V2>& p, const PointResidual<double>& q, Total t) {
+IBVS_INLINE Vec6 assemble(const PointResidual<V2>& p, const PointResidual<double>& q, Total t) {
   const V2 h01 = t(p.h0, p.h1, q.h0, q.h1), h23 = t(p.h2, p.h3, q.h2, q.h3), h45 = t(p.h4, p.h5, q.h4, q.h5);
   return Vec6(h01[0], h01[1], h23[0], h23[1], h45[0], h45[1]);
 }
 
-Vec6 point_residual_normal(const VecX& s, const VecX& iz, const VecX& b, const Vec6& x) {
+IBVS_INLINE Vec6 point_residual_normal(const VecX& s, const VecX& iz, const VecX& b, const Vec6& x) {
   PointResidual<V2> p;
   PointResidual<double> q;
   over_points(s, iz, b, p, q, x);
   return iz.size() % 2 ? assemble(p, q, Odd{}) : assemble(p, q, Even{});
+}
+
+/// The point path's fast part: A = L^T L and g = L^T b from the points' closed
+/// forms, then the block solve with its refinement; false where it does not
+/// apply. Flattened into one function per instruction set (isa.hpp), the same
+/// operations in the same order on each (this unit is compiled with
+/// -ffp-contract=off: no FMA on any path). AVX-512 VL gives the two-lane code
+/// 32 registers, so the 23 sums no longer spill: 5 % faster than the generic
+/// path here. AVX2 alone measured 3 % slower than generic, so it takes the generic path.
+IBVS_INLINE bool fast_points_body(const VecX& s, const VecX& iz, const VecX& b, Vec6& x) {
+  Mat6 A;
+  Vec6 g;
+  point_normal_equations(s, iz, b, A, g);
+  return block_solve(A, g, [&](const Vec6& xi) IBVS_LAMBDA_INLINE { return point_residual_normal(s, iz, b, xi); }, x);
+}
+
+using FastPoints = bool (*)(const VecX&, const VecX&, const VecX&, Vec6&);
+
+[[gnu::flatten]] bool fast_points_generic(const VecX& s, const VecX& iz, const VecX& b, Vec6& x) {
+  return fast_points_body(s, iz, b, x);
+}
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+[[gnu::flatten]] __attribute__((target("avx512f,avx512vl"))) bool fast_points_avx512(const VecX& s, const VecX& iz,
+                                                                                     const VecX& b, Vec6& x) {
+  return fast_points_body(s, iz, b, x);
+}
+#endif
+
+FastPoints fast_points(isa::Isa path) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (path == isa::Isa::avx512) return fast_points_avx512;
+#endif
+  (void)path;
+  return fast_points_generic;
 }
 
 }  // namespace
@@ -338,11 +381,18 @@ int PinvSolver::solve(const MatX6& L, const VecX& b, Vec6& x) {
 }
 
 int PinvSolver::solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x) {
-  Mat6 A;
-  Vec6 g;
+  static const FastPoints best = fast_points(isa::best());
+  return solve_points(s, Z, b, x, best);
+}
+
+int PinvSolver::solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x, isa::Isa path) {
+  if (!isa::supported(path)) throw std::invalid_argument(fmt::format("this CPU has no {} path", isa::name(path)));
+  return solve_points(s, Z, b, x, fast_points(path));
+}
+
+int PinvSolver::solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x, FastPath fast) {
   iz_ = Z.cwiseInverse();  // 1 / Z[i], as interaction_matrix() takes it (no allocation: sized at construction)
-  point_normal_equations(s, iz_, b, A, g);
-  if (block_solve(A, g, [&](const Vec6& xi) { return point_residual_normal(s, iz_, b, xi); }, x)) {
+  if (fast(s, iz_, b, x)) {
     used_svd_ = false;
     used_blocks_ = true;
     return 6;
@@ -384,7 +434,7 @@ int PinvSolver::solve_svd(const MatX6& L, const VecX& b, Vec6& x) {
   const double cut = kPinvThreshold * sv[0];
   int rank = 0;
   x.setZero();
-  for (Eigen::Index i = 0; i < 6; ++i) {
+  for (Eigen::Index i = 0; i < sv.size(); ++i) {  // min(rows, 6) values: fewer than 6 below 3 points
     if (!(sv[i] > cut)) break;
     x += (svd_.matrixU().col(i).dot(b) / sv[i]) * svd_.matrixV().col(i);
     ++rank;

@@ -13,7 +13,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
-#include <string_view>
 #include <type_traits>
 
 namespace ibvs::gpf_kernels {
@@ -780,33 +779,7 @@ IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8, 16)
 IBVS_KERNELS(generic, , true, 2, 4)
 #endif
 
-Isa choose() {
-  Isa best = Isa::generic;
-  for (int i = kIsas - 1; i > 0; --i)
-    if (supported(Isa(i))) {
-      best = Isa(i);
-      break;
-    }
-  // A cap for measurements and for checking a path by hand.
-  if (const char* cap = std::getenv("IBVS_GPF_ISA")) {
-    for (int i = 0; i < kIsas; ++i)
-      if (std::string_view(cap) == name(Isa(i)) && int(best) > i) best = Isa(i);
-  }
-  return best;
-}
-
 }  // namespace
-
-bool supported(Isa isa) {
-  switch (isa) {
-    case Isa::generic: return true;
-#ifdef IBVS_X86
-    case Isa::avx2: return __builtin_cpu_supports("avx2");
-    case Isa::avx512: return __builtin_cpu_supports("avx512f");
-#endif
-    default: return false;
-  }
-}
 
 const Table& table(Isa isa) {
 #ifdef IBVS_X86
@@ -817,22 +790,9 @@ const Table& table(Isa isa) {
   return table_generic;
 }
 
-Isa best() {
-  static const Isa b = choose();
-  return b;
-}
-
 const Table& dispatch() {
   static const Table& t = table(best());
   return t;
-}
-
-const char* name(Isa isa) {
-  switch (isa) {
-    case Isa::avx2: return "avx2";
-    case Isa::avx512: return "avx512";
-    default: return "generic";
-  }
 }
 
 double exp_fixed(double x) { return exp_body(x); }

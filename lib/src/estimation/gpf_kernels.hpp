@@ -12,6 +12,8 @@
 // of IEEE operations (the Cephes rational approximation of Eigen's packet exp).
 #include <cstdint>
 
+#include "ibvs/platform/isa.hpp"
+
 namespace ibvs::gpf_kernels {
 
 /// The weighted sums a stage needs: W = sum w, W2 = sum w^2, s_a = sum w d_a,
@@ -30,8 +32,8 @@ struct Sample {
   double min_depth;  // cartesian: samples with Z <= min_depth get -inf
 };
 
-enum class Isa : int { generic = 0, avx2 = 1, avx512 = 2 };
-inline constexpr int kIsas = 3;
+using Isa = isa::Isa;
+inline constexpr int kIsas = isa::kCount;
 
 struct Table {
   /// Pass 1: d = L n (n = normals, three blocks of M), lw = the log-likelihood of
@@ -52,13 +54,13 @@ struct Table {
 };
 
 /// Whether this CPU runs the path.
-bool supported(Isa isa);
+inline bool supported(Isa i) { return isa::supported(i); }
 /// The kernels of one path (must be supported).
 const Table& table(Isa isa);
-/// The best supported path, chosen once; IBVS_GPF_ISA=generic|avx2|avx512 caps it.
-Isa best();
+/// The best supported path, chosen once (isa::best(): IBVS_ISA or IBVS_GPF_ISA caps it).
+inline Isa best() { return isa::best(); }
 const Table& dispatch();
-const char* name(Isa isa);
+inline const char* name(Isa i) { return isa::name(i); }
 
 /// The exp of the kernels, one value (the same bits as every path's).
 double exp_fixed(double x);

@@ -4,6 +4,7 @@
 // are dropped.
 #include <Eigen/SVD>
 
+#include "ibvs/platform/isa.hpp"
 #include "ibvs/types.hpp"
 
 namespace ibvs {
@@ -55,6 +56,10 @@ class PinvSolver {
   /// residual on L's own entries). Falls back to solve_general() on L, formed
   /// then. Equal to solve() on that L up to rounding.
   int solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x);
+  /// The same on one instruction set's path (this CPU must run it: else
+  /// std::invalid_argument; avx2 is the generic path). solve_points() takes
+  /// isa::best(); every path gives the same bits (tests/unit/test_pinv_fast.cpp).
+  int solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x, isa::Isa path);
   /// The same by Cholesky of L^T L under the same certificate, else the SVD.
   int solve_general(const MatX6& L, const VecX& b, Vec6& x);
   /// Whether the last solve needed the SVD (L near rank-deficient).
@@ -64,6 +69,8 @@ class PinvSolver {
 
  private:
   int solve_svd(const MatX6& L, const VecX& b, Vec6& x);
+  using FastPath = bool (*)(const VecX&, const VecX&, const VecX&, Vec6&);
+  int solve_points(const VecX& s, const VecX& Z, const VecX& b, Vec6& x, FastPath fast);
 
   Eigen::JacobiSVD<MatX> svd_;  // thin U/V need a dynamic column count
   MatX L_;
