@@ -11,7 +11,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(build-essential cmake pkg-config libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev
           catch2 libpcg-cpp-dev libbenchmark-dev python3 python3-jsonschema python3-matplotlib
-          gnuplot-nox clang libclang-rt-14-dev tmux openmpi-bin libopenmpi-dev)
+          gnuplot-nox clang libclang-rt-14-dev libomp-dev tmux openmpi-bin libopenmpi-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -38,17 +38,20 @@ case "$mode" in
   test)
     preset_release=release preset_asan=asan
     if [ "${CI:-}" = "true" ]; then preset_release=ci-release preset_asan=ci-asan; fi
-    echo "== Release build and tests"
+    # Each stage says when it starts (seconds since the set-up began).
+    echo "== Release build and tests (GCC; at ${SECONDS} s)"
     build "$preset_release"
     ctest --preset "$preset_release" -j "$jobs"
-    echo "== ASan + UBSan build and tests"
+    echo "== ASan + UBSan build and tests (clang; at ${SECONDS} s)"
     build "$preset_asan"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --preset "$preset_asan" -j "$jobs"
     if [ -x "$here/share/scripts/fuzz.sh" ]; then
-      echo "== config fuzzer (bounded)"
-      FUZZ_RUNS=${FUZZ_RUNS:-3000} "$here/share/scripts/fuzz.sh" "${FUZZ_SECONDS:-120}"
+      # On the sanitized library the ASan stage just built: nothing more to compile.
+      echo "== config fuzzer, bounded (at ${SECONDS} s)"
+      FUZZ_PRESET="$preset_asan" FUZZ_RUNS=${FUZZ_RUNS:-3000} "$here/share/scripts/fuzz.sh" "${FUZZ_SECONDS:-120}"
     fi
+    echo "== all tests passed (in ${SECONDS} s)"
     ;;
   *)
     echo "usage: $0 demo|test" >&2
