@@ -418,32 +418,38 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
   }
 }
 
-/// Max of lw with its first index (the same answer as one scan with a strict >): eight
-/// lanes, each keeping its first maximum (a lane-wise select, which vectorizes), combined
-/// with ties to the lowest index, then the elements past the last full eight.
+/// Max of lw with its first index (the same answer as one scan with a strict >):
+/// W lanes (the path's register width: 2, 4 or 8 doubles), each keeping its
+/// first maximum (a lane-wise select, which vectorizes), combined with ties to
+/// the lowest index, then the elements past the last full W. The answer does not
+/// depend on W. (Eight lanes on SSE2 and AVX2 had GCC compare element by element.)
+template <int W>
 IBVS_INLINE double argmax(const double* lw, long M, long* best) {
+  using V = std::conditional_t<W == 2, V2, std::conditional_t<W == 4, V4, V8>>;
+  using U = typename Lanes<V>::U;
   long b = 0, j0 = 1;
   double m = lw[0];
-  if (M >= 16) {
-    V8 mv = vload<V8>(lw);
-    U8 iv = U8{0, 1, 2, 3, 4, 5, 6, 7};
-    U8 jv = iv;
-    const long n8 = M / 8 * 8;
-    for (long j = 8; j < n8; j += 8) {
-      jv += 8;
-      const V8 x = vload<V8>(lw + j);
-      const U8 gt = vmask<V8>(x > mv);
+  if (M >= 2 * W) {
+    V mv = vload<V>(lw);
+    U iv;
+    for (int k = 0; k < W; ++k) iv[k] = static_cast<unsigned long long>(k);
+    U jv = iv;
+    const long nw = M / W * W;
+    for (long j = W; j < nw; j += W) {
+      jv += W;
+      const V x = vload<V>(lw + j);
+      const U gt = vmask<V>(x > mv);
       mv = vselect(gt, x, mv);
       iv = (gt & jv) | (~gt & iv);
     }
-    double ml[8];
-    unsigned long long il[8];
+    double ml[W];
+    unsigned long long il[W];
     std::memcpy(ml, &mv, sizeof ml);
     std::memcpy(il, &iv, sizeof il);
     m = ml[0], b = long(il[0]);
-    for (int k = 1; k < 8; ++k)
+    for (int k = 1; k < W; ++k)
       if (ml[k] > m || (ml[k] == m && long(il[k]) < b)) m = ml[k], b = long(il[k]);
-    j0 = n8;
+    j0 = nw;
   }
   for (long j = j0; j < M; ++j)
     if (lw[j] > m) m = lw[j], b = j;
@@ -453,8 +459,12 @@ IBVS_INLINE double argmax(const double* lw, long M, long* best) {
 
 /// The loop of both: the inputs copied to locals and the buffers declared
 /// disjoint (__restrict), so the compiler may vectorize it (it did not when
-/// every store to a buffer might have changed q).
-template <bool kCart, bool kV2>
+/// every store to a buffer might have changed q). kW = 2: two lanes at a time
+/// first, each lane the scalar loop's operations (the generic build: GCC's cost
+/// model keeps the scalar loop scalar for SSE2). kW = 0 leaves the scalar loop
+/// to GCC, which vectorizes it for AVX2 and AVX-512 (a 4-lane version of the
+/// loop below measured slower on AVX2: 1.39 against 0.85 ns per particle).
+template <bool kCart, int kW>
 IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const double* __restrict n1,
                              const double* __restrict n2, long M, double* __restrict d0, double* __restrict d1,
                              double* __restrict d2, double* __restrict lw) {
@@ -462,24 +472,25 @@ IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const
   const double m0 = q.m0, m1 = q.m1, m2 = q.m2, sx = q.sx, sy = q.sy, kx = q.kx, ky = q.ky;
   const double ex = m0 - sx, ey = m1 - sy, lim = kCart ? q.min_depth - m2 : -m2;
   long j0 = 0;
-  if constexpr (kV2) {
-    // The generic build: two lanes at a time, each lane the scalar loop's operations
-    // (GCC's cost model keeps that loop scalar for SSE2).
-    for (; j0 + 2 <= M; j0 += 2) {
-      const V2 u0 = load2(n0 + j0), u1 = load2(n1 + j0), u2 = load2(n2 + j0);
-      const V2 a = splat2(l00) * u0;
-      const V2 b = splat2(l10) * u0 + splat2(l11) * u1;
-      const V2 c = (splat2(l20) * u0 + splat2(l21) * u1) + splat2(l22) * u2;
-      store2(d0 + j0, a), store2(d1 + j0, b), store2(d2 + j0, c);
-      V2 rx, ry;
+  static_assert(kW == 0 || kW == 2);
+  if constexpr (kW == 2) {
+    using V = V2;
+    const auto S = [](double x) IBVS_LAMBDA_INLINE { return vsplat<V>(x); };
+    for (; j0 + kW <= M; j0 += kW) {
+      const V u0 = vload<V>(n0 + j0), u1 = vload<V>(n1 + j0), u2 = vload<V>(n2 + j0);
+      const V a = S(l00) * u0;
+      const V b = S(l10) * u0 + S(l11) * u1;
+      const V c = (S(l20) * u0 + S(l21) * u1) + S(l22) * u2;
+      vstore(d0 + j0, a), vstore(d1 + j0, b), vstore(d2 + j0, c);
+      V rx, ry;
       if constexpr (kCart) {
-        const V2 iz = splat2(1.0) / (splat2(m2) + c);
-        rx = ((splat2(m0) + a) * iz - splat2(sx)) * splat2(kx), ry = ((splat2(m1) + b) * iz - splat2(sy)) * splat2(ky);
+        const V iz = S(1.0) / (S(m2) + c);
+        rx = ((S(m0) + a) * iz - S(sx)) * S(kx), ry = ((S(m1) + b) * iz - S(sy)) * S(ky);
       } else {
-        rx = (a + splat2(ex)) * splat2(kx), ry = (b + splat2(ey)) * splat2(ky);
+        rx = (a + S(ex)) * S(kx), ry = (b + S(ey)) * S(ky);
       }
-      const V2 v = splat2(-0.5) * (rx * rx) - splat2(0.5) * (ry * ry);
-      store2(lw + j0, select2(mask2(c > splat2(lim)), v, splat2(kNegInf)));
+      const V v = S(-0.5) * (rx * rx) - S(0.5) * (ry * ry);
+      vstore(lw + j0, vselect(vmask<V>(c > S(lim)), v, S(kNegInf)));
     }
   }
   for (long j = j0; j < M; ++j) {
@@ -727,31 +738,31 @@ IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* ou
 
 /// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
 /// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
-template <bool kV2>
+template <int kW, int kArgW>
 IBVS_INLINE double sample_inverse_depth_body(const Sample& q, const double* n, long M, double* d0, double* d1,
                                              double* d2, double* lw, long* best) {
-  sample_loop<false, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
-  return argmax(lw, M, best);
+  sample_loop<false, kW>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
+  return argmax<kArgW>(lw, M, best);
 }
 
 /// The same for the cartesian state (X, Y, Z): the feature is (X / Z, Y / Z).
-template <bool kV2>
+template <int kW, int kArgW>
 IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long M, double* d0, double* d1,
                                          double* d2, double* lw, long* best) {
-  sample_loop<true, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
-  return argmax(lw, M, best);
+  sample_loop<true, kW>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
+  return argmax<kArgW>(lw, M, best);
 }
 
 // One set of wrappers per instruction set; the attribute makes the inlined bodies
 // compile for it.
-#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW, NW)                                                                           \
+#define IBVS_KERNELS(SUFFIX, ATTR, SAMPLEW, EXPW, NW)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
-    return sample_inverse_depth_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                         \
+    return sample_inverse_depth_body<SAMPLEW, EXPW>(q, n, M, d0, d1, d2, lw, best);                                         \
   }                                                                                                          \
   ATTR double sample_cartesian_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1,     \
                                         double* d2, double* lw, long* best) {                                \
-    return sample_cartesian_body<V2LOOPS>(q, n, M, d0, d1, d2, lw, best);                                             \
+    return sample_cartesian_body<SAMPLEW, EXPW>(q, n, M, d0, d1, d2, lw, best);                                             \
   }                                                                                                          \
   ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
     double r[2];                                                                                             \
@@ -772,11 +783,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1
-IBVS_KERNELS(generic, , true, 2, 4)
-IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4, 8)
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8, 16)
+IBVS_KERNELS(generic, , 2, 2, 4)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), 0, 4, 8)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), 0, 8, 16)
 #else
-IBVS_KERNELS(generic, , true, 2, 4)
+IBVS_KERNELS(generic, , 2, 2, 4)
 #endif
 
 }  // namespace
