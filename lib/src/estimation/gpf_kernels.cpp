@@ -111,50 +111,6 @@ IBVS_INLINE V2 splat2(double x) { return V2{x, x}; }
 /// m ? a : b lane by lane, m a comparison mask (all ones or all zeros per lane).
 IBVS_INLINE V2 select2(U2 m, V2 a, V2 b) { return bitcast<V2>((m & bitcast<U2>(a)) | (~m & bitcast<U2>(b))); }
 
-IBVS_INLINE V2 floor_small2(V2 v) {
-  const V2 r = (v + splat2(0x1.8p52)) - splat2(0x1.8p52);
-  return r > v ? r - splat2(1.0) : r;
-}
-IBVS_INLINE V2 pow2i2(V2 b) {
-  const U2 e = bitcast<U2>((b + splat2(1023.0)) + splat2(0x1p52)) - bitcast<U2>(splat2(0x1p52));
-  return bitcast<V2>(e << 52);
-}
-
-/// exp_body on two lanes: the same operations, in the same order, on each.
-IBVS_INLINE V2 exp_body2(V2 x0) {
-  V2 x = x0 < splat2(709.784) ? x0 : splat2(709.784);
-  x = x > splat2(-709.784) ? x : splat2(-709.784);
-  V2 fx = splat2(1.4426950408889634073599) * x;
-  fx = fx + splat2(0.5);
-  fx = floor_small2(fx);
-  const V2 t = fx * splat2(0.693145751953125);
-  const V2 z = fx * splat2(1.42860682030941723212e-6);
-  x = x - t;
-  x = x - z;
-  const V2 x2 = x * x;
-  V2 px = splat2(1.26177193074810590878e-4) * x2;
-  px = px + splat2(3.02994407707441961300e-2);
-  px = px * x2;
-  px = px + splat2(9.99999999999999999910e-1);
-  px = px * x;
-  V2 qx = splat2(3.00198505138664455042e-6) * x2;
-  qx = qx + splat2(2.52448340349684104192e-3);
-  qx = qx * x2;
-  qx = qx + splat2(2.27265548208155028766e-1);
-  qx = qx * x2;
-  qx = qx + splat2(2.00000000000000000009e0);
-  x = px / (qx - px);
-  x = splat2(2.0) * x;
-  x = x + splat2(1.0);
-  const V2 b = floor_small2(fx * splat2(0.25));
-  const V2 c = pow2i2(b);
-  V2 out = x * c;
-  out = out * c;
-  out = out * c;
-  out = out * pow2i2(((fx - b) - b) - b);
-  return out > x0 ? out : x0;
-}
-
 /// Four doubles (the AVX2 path's exp; only ever inlined into code compiled for
 /// AVX2, so the ABI change -Wpsabi warns about never applies: -Wno-psabi).
 typedef double V4 __attribute__((vector_size(32)));
@@ -205,7 +161,7 @@ IBVS_INLINE V vpow2i(V b) {
   return bitcast<V>(e << 52);
 }
 
-/// exp_body on the lanes of V (V2, V4): the same operations, in the same order, on each.
+/// exp_body on the lanes of V (V2, V4, V8): the same operations, in the same order, on each.
 template <class V>
 IBVS_INLINE V vexp(V x0) {
   V x = x0 < vsplat<V>(709.784) ? x0 : vsplat<V>(709.784);
@@ -326,7 +282,7 @@ IBVS_INLINE void weights_sums_wide(const double* lw, const double* d0, const dou
   } else {
     long j = 0;
     for (; j + 4 <= n2; j += 4) vstore(w + j, vexp(a * (vload<V4>(lw + j) - mx)));
-    for (; j < n2; j += 2) store2(w + j, exp_body2(a * (load2(lw + j) - mx)));
+    for (; j < n2; j += 2) store2(w + j, vexp(a * (load2(lw + j) - mx)));
   }
   V4 acc[K], T[K];
   const auto quad = [&](long j, V4* t) IBVS_LAMBDA_INLINE {
@@ -386,9 +342,9 @@ IBVS_INLINE void weights_sums(const double* lw, const double* d0, const double* 
     terms<kAll>(lw, d0, d1, d2, 1, mx, a, false, w, t);
     add<K>(res, t);
   } else {
-    // Weights first, two lanes at a time by exp_body2, then the sums (the generic
+    // Weights first, two lanes at a time by vexp<V2>, then the sums (the generic
     // path; the wide paths reach here only for M < 4).
-    for (long j = 0; j < n2; j += 2) store2(w + j, exp_body2(a * (load2(lw + j) - mx)));
+    for (long j = 0; j < n2; j += 2) store2(w + j, vexp(a * (load2(lw + j) - mx)));
     // Eigen's two packets as two 2-lane accumulators per sum: A holds (p0, p1),
     // B (p2, p3). Lane-wise these are the same operations as four scalar partial
     // sums, but the generic (SSE2) build runs them two at a time.
@@ -459,12 +415,11 @@ IBVS_INLINE double argmax(const double* lw, long M, long* best) {
 
 /// The loop of both: the inputs copied to locals and the buffers declared
 /// disjoint (__restrict), so the compiler may vectorize it (it did not when
-/// every store to a buffer might have changed q). kW = 2: two lanes at a time
-/// first, each lane the scalar loop's operations (the generic build: GCC's cost
-/// model keeps the scalar loop scalar for SSE2). kW = 0 leaves the scalar loop
-/// to GCC, which vectorizes it for AVX2 and AVX-512 (a 4-lane version of the
-/// loop below measured slower on AVX2: 1.39 against 0.85 ns per particle).
-template <bool kCart, int kW>
+/// every store to a buffer might have changed q). GCC vectorizes it by itself
+/// for AVX2 and AVX-512 (an explicit 4-lane version measured slower on AVX2:
+/// 1.39 against 0.85 ns per particle); kV2, the generic build, runs two lanes
+/// at a time first.
+template <bool kCart, bool kV2>
 IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const double* __restrict n1,
                              const double* __restrict n2, long M, double* __restrict d0, double* __restrict d1,
                              double* __restrict d2, double* __restrict lw) {
@@ -472,25 +427,24 @@ IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const
   const double m0 = q.m0, m1 = q.m1, m2 = q.m2, sx = q.sx, sy = q.sy, kx = q.kx, ky = q.ky;
   const double ex = m0 - sx, ey = m1 - sy, lim = kCart ? q.min_depth - m2 : -m2;
   long j0 = 0;
-  static_assert(kW == 0 || kW == 2);
-  if constexpr (kW == 2) {
-    using V = V2;
-    const auto S = [](double x) IBVS_LAMBDA_INLINE { return vsplat<V>(x); };
-    for (; j0 + kW <= M; j0 += kW) {
-      const V u0 = vload<V>(n0 + j0), u1 = vload<V>(n1 + j0), u2 = vload<V>(n2 + j0);
-      const V a = S(l00) * u0;
-      const V b = S(l10) * u0 + S(l11) * u1;
-      const V c = (S(l20) * u0 + S(l21) * u1) + S(l22) * u2;
-      vstore(d0 + j0, a), vstore(d1 + j0, b), vstore(d2 + j0, c);
-      V rx, ry;
+  if constexpr (kV2) {
+    // The generic build: two lanes at a time, each lane the scalar loop's operations
+    // (GCC's cost model keeps that loop scalar for SSE2).
+    for (; j0 + 2 <= M; j0 += 2) {
+      const V2 u0 = load2(n0 + j0), u1 = load2(n1 + j0), u2 = load2(n2 + j0);
+      const V2 a = splat2(l00) * u0;
+      const V2 b = splat2(l10) * u0 + splat2(l11) * u1;
+      const V2 c = (splat2(l20) * u0 + splat2(l21) * u1) + splat2(l22) * u2;
+      store2(d0 + j0, a), store2(d1 + j0, b), store2(d2 + j0, c);
+      V2 rx, ry;
       if constexpr (kCart) {
-        const V iz = S(1.0) / (S(m2) + c);
-        rx = ((S(m0) + a) * iz - S(sx)) * S(kx), ry = ((S(m1) + b) * iz - S(sy)) * S(ky);
+        const V2 iz = splat2(1.0) / (splat2(m2) + c);
+        rx = ((splat2(m0) + a) * iz - splat2(sx)) * splat2(kx), ry = ((splat2(m1) + b) * iz - splat2(sy)) * splat2(ky);
       } else {
-        rx = (a + S(ex)) * S(kx), ry = (b + S(ey)) * S(ky);
+        rx = (a + splat2(ex)) * splat2(kx), ry = (b + splat2(ey)) * splat2(ky);
       }
-      const V v = S(-0.5) * (rx * rx) - S(0.5) * (ry * ry);
-      vstore(lw + j0, vselect(vmask<V>(c > S(lim)), v, S(kNegInf)));
+      const V2 v = splat2(-0.5) * (rx * rx) - splat2(0.5) * (ry * ry);
+      store2(lw + j0, select2(mask2(c > splat2(lim)), v, splat2(kNegInf)));
     }
   }
   for (long j = j0; j < M; ++j) {
@@ -738,31 +692,31 @@ IBVS_INLINE void normals_body(std::uint64_t key0, std::uint64_t key1, double* ou
 
 /// d = L n, then the Gaussian log-likelihood in pixels, for the inverse-depth state
 /// (x, y, rho): the feature is the state itself. Behind the camera: rho <= 0.
-template <int kW, int kArgW>
+template <bool kV2, int kArgW>
 IBVS_INLINE double sample_inverse_depth_body(const Sample& q, const double* n, long M, double* d0, double* d1,
                                              double* d2, double* lw, long* best) {
-  sample_loop<false, kW>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
+  sample_loop<false, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
   return argmax<kArgW>(lw, M, best);
 }
 
 /// The same for the cartesian state (X, Y, Z): the feature is (X / Z, Y / Z).
-template <int kW, int kArgW>
+template <bool kV2, int kArgW>
 IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long M, double* d0, double* d1,
                                          double* d2, double* lw, long* best) {
-  sample_loop<true, kW>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
+  sample_loop<true, kV2>(q, n, n + M, n + 2 * M, M, d0, d1, d2, lw);
   return argmax<kArgW>(lw, M, best);
 }
 
 // One set of wrappers per instruction set; the attribute makes the inlined bodies
 // compile for it.
-#define IBVS_KERNELS(SUFFIX, ATTR, SAMPLEW, EXPW, NW)                                                                           \
+#define IBVS_KERNELS(SUFFIX, ATTR, V2LOOPS, EXPW, NW)                                                                           \
   ATTR double sample_inverse_depth_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1, \
                                             double* d2, double* lw, long* best) {                            \
-    return sample_inverse_depth_body<SAMPLEW, EXPW>(q, n, M, d0, d1, d2, lw, best);                                         \
+    return sample_inverse_depth_body<V2LOOPS, EXPW>(q, n, M, d0, d1, d2, lw, best);                                         \
   }                                                                                                          \
   ATTR double sample_cartesian_##SUFFIX(const Sample& q, const double* n, long M, double* d0, double* d1,     \
                                         double* d2, double* lw, long* best) {                                \
-    return sample_cartesian_body<SAMPLEW, EXPW>(q, n, M, d0, d1, d2, lw, best);                                             \
+    return sample_cartesian_body<V2LOOPS, EXPW>(q, n, M, d0, d1, d2, lw, best);                                             \
   }                                                                                                          \
   ATTR void weights_##SUFFIX(const double* lw, long M, double mx, double a, double* w, double* W, double* W2) { \
     double r[2];                                                                                             \
@@ -783,11 +737,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1
-IBVS_KERNELS(generic, , 2, 2, 4)
-IBVS_KERNELS(avx2, __attribute__((target("avx2"))), 0, 4, 8)
-IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), 0, 8, 16)
+IBVS_KERNELS(generic, , true, 2, 4)
+IBVS_KERNELS(avx2, __attribute__((target("avx2"))), false, 4, 8)
+IBVS_KERNELS(avx512, __attribute__((target("avx512f"))), false, 8, 16)
 #else
-IBVS_KERNELS(generic, , 2, 2, 4)
+IBVS_KERNELS(generic, , true, 2, 4)
 #endif
 
 }  // namespace

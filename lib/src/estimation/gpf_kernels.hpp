@@ -53,14 +53,14 @@ struct Table {
   void (*normals)(std::uint64_t k0, std::uint64_t k1, double* out, long n);
 };
 
-/// Whether this CPU runs the path.
-inline bool supported(Isa i) { return isa::supported(i); }
+/// Whether this CPU runs a path, the best supported one (chosen once; IBVS_ISA
+/// or IBVS_GPF_ISA caps it) and its name: ibvs/platform/isa.hpp.
+using isa::best;
+using isa::name;
+using isa::supported;
 /// The kernels of one path (must be supported).
 const Table& table(Isa isa);
-/// The best supported path, chosen once (isa::best(): IBVS_ISA or IBVS_GPF_ISA caps it).
-inline Isa best() { return isa::best(); }
 const Table& dispatch();
-inline const char* name(Isa i) { return isa::name(i); }
 
 /// The exp of the kernels, one value (the same bits as every path's).
 double exp_fixed(double x);
