@@ -22,7 +22,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_path(PCG_INCLUDE_DIR pcg_random.hpp REQUIRED DOC "Debian package libpcg-cpp-dev")
-# MPI backend of mc and sweep (README, "Beyond one machine"): on when MPI is found.
+# SHA-256 of the rows a run certifies (Debian package nettle-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
+# MPI backend of mc and sweep (docs/monte-carlo.md, "Beyond one machine"): on when MPI is found.
 find_package(MPI COMPONENTS CXX QUIET)
 option(IBVS_WITH_MPI "Build the MPI backend of ibvs mc and sweep (Debian's libopenmpi-dev)" ${MPI_CXX_FOUND})
 if(IBVS_WITH_MPI AND NOT MPI_CXX_FOUND)

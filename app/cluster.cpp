@@ -39,7 +39,7 @@ void add_cluster_options(CLI::App* sub, McOptions& o) {
 }
 
 std::string cluster_help() {
-  return std::string("Beyond one machine (README, \"Beyond one machine\"; folders: docs/results.md):\n") +
+  return std::string("Beyond one machine (docs/monte-carlo.md, \"Beyond one machine\"; folders: docs/results.md):\n") +
          (mpi::available() ? "  mpirun -n R ibvs ... --threads T   R ranks of T threads; rank 0 writes the same files\n"
                            : "  (mpirun: not in this build; cmake -DIBVS_WITH_MPI=ON with libopenmpi-dev)\n") +
          "  --shard K/N --out DIR_K ; ibvs merge DIR_0 ... DIR_N-1 --out DIR   job arrays\n"
@@ -58,7 +58,8 @@ std::optional<experiment::Manifest> resume_manifest(const McOptions& o, bool swe
     throw io::OutputError(fmt::format("--resume {}: it holds a {} run; resume it with\n  {} {} --resume {}",
                                       dir.string(), m.kind, shell_word(experiment::command_name()),
                                       m.kind == "sweep" ? "sweep" : "mc", shell_word(dir.string())));
-  experiment::verify_rows(dir, m, false);
+  // A committed trials.csv is trusted only with the digest the run recorded for it.
+  experiment::verify_rows(dir, m, !io::entry_type(dir / "trials.csv").empty());
   return m;
 }
 
@@ -82,10 +83,15 @@ Cluster::Cluster(const McOptions& o, const Config& base, std::vector<const Confi
     std::error_code ec;
     in_place_ = fs::weakly_canonical(out_, ec) == fs::weakly_canonical(o.resume, ec);
   } else {
-    out_ = default_out_dir(o.config, o.out);
+    out_ = study_folder(o, sweep);
   }
-  if (resumed_ && o.traces)
-    throw io::OutputError("--traces cannot be combined with --resume (the folder would hold traces of some trials only)");
+  // A resume writes traces exactly when the run it finishes did, so that traces/ ends complete.
+  traces_ = resumed_ ? resumed_->traces : o.traces;
+  if (resumed_ && o.traces && !resumed_->traces)
+    throw io::OutputError(fmt::format("--resume {}: the run wrote no traces, so --traces would give the traces of "
+                                      "the trials run now only; resume without --traces, or run the study again "
+                                      "with --traces into another folder",
+                                      o.resume));
   if (mpi::launched_with_ranks()) {
     mpi_ = &mpi::Session::instance();
     mpi_->begin();
@@ -117,22 +123,35 @@ void Cluster::check_resume(const McOptions& o) {
     }
   }
   // The folder written: locked for the whole run, and claimed (resume in place: kept as it is).
-  if (resumed_ && !in_place_) source_ = std::make_unique<experiment::ResultFolder>(o.resume, true);
-  folder_ = std::make_unique<experiment::ResultFolder>(out_);
-  if (resumed_ && in_place_) folder_->claim_for_resume(resumed_->kind);
-  else folder_->claim(o.force);
-  folder_->set_kind(sweep_ ? "sweep" : "monte_carlo");
-
+  // The rows are read before another folder is made: a refused resume leaves nothing behind.
   std::vector<std::uint64_t> trials;
   for (const Config* c : cells_) trials.push_back(c->monte_carlo.trials);
   plan_ = std::make_unique<experiment::Plan>(trials, shard_);
+  if (resumed_ && !in_place_) source_ = std::make_unique<experiment::ResultFolder>(o.resume, true);
+  if (resumed_ && in_place_) {
+    folder_ = std::make_unique<experiment::ResultFolder>(out_);
+    folder_->claim_for_resume(resumed_->kind);
+  }
   if (resumed_) {
     const experiment::ResultFolder& from = source_ ? *source_ : *folder_;
     rows_ = std::make_unique<experiment::ExistingRows>(*plan_, from.row_files(), sweep_, false);
+  }
+  if (!folder_) {
+    folder_ = std::make_unique<experiment::ResultFolder>(out_);
+    folder_->claim(o.force);
+  }
+  folder_->set_kind(sweep_ ? "sweep" : "monte_carlo");
+  if (resumed_) {
     if (!o.quiet)
-      fmt::print(stderr, "ibvs: resuming {}{}: {} of {} trials have rows{}, running the other {}\n", o.resume,
+      eprint("ibvs: resuming {}{}: {} of {} trials have rows{}{}, running the other {}{}\n", o.resume,
                  in_place_ ? "" : " into " + out_.string(), rows_->present(), plan_->size(),
-                 rows_->dropped_partial() ? " (a partial last row dropped)" : "", rows_->missing());
+                 rows_->dropped_partial() && !rows_->unvouched() ? " (a partial last row dropped)" : "",
+                 rows_->unvouched() ? fmt::format(" ({} rows past the journal's last entry are run again)", rows_->unvouched())
+                                    : "",
+                 rows_->missing(),
+                 traces_ ? in_place_ ? ", with their traces as the run wrote them"
+                                     : fmt::format(", with their traces (those of the trials kept stay in {}/traces)", o.resume)
+                         : "");
   }
 }
 
@@ -151,13 +170,9 @@ std::optional<int> Cluster::serve() {
   eo.threads = o_.threads;
   eo.hard_stop = &hard_stop();
   eo.overwrite_traces = true;  // rank 0 claimed the folder
-  if (o_.traces) {
-    const fs::path dir = out_ / "traces";
-    const bool sweep = sweep_;
-    eo.trace_path = [dir, sweep](const experiment::Job& j) {
-      return dir / (sweep ? fmt::format("cell_{:03}_trial_{:05}.csv", j.cell, j.trial)
-                          : fmt::format("trial_{:05}.csv", j.trial));
-    };
+  if (traces_) {
+    eo.trace_dir = io::Dir::open(out_).sub("traces", true);
+    eo.trace_name = [sweep = sweep_](const experiment::Job& j) { return experiment::trace_name(j.cell, j.trial, sweep); };
   }
   install_signal_handlers();
   return mpi_->serve(cells_, eo, hash_);
@@ -169,7 +184,8 @@ std::optional<int> Cluster::run_shard() {
   experiment::ShardRunOptions so;
   so.out = out_;
   so.folder = folder_.get();
-  so.traces = o_.traces;
+  so.traces = traces_;
+  so.resuming = resumed_.has_value();
   so.threads = o_.threads;
   so.stop = &stop_requested();
   so.hard_stop = &hard_stop();
@@ -181,7 +197,7 @@ std::optional<int> Cluster::run_shard() {
   bar.finish();
   finish();
   if (!o_.quiet)
-    fmt::print("{}: shard {}: {} of {} trials ({} in the whole run), {} converged, {:.3g} s -> {}\n", base_.name,
+    oprint("{}: shard {}: {} of {} trials ({} in the whole run), {} converged, {:.3g} s -> {}\n", base_.name,
                experiment::to_string(shard_), r.done, r.total, plan_->total(), r.successes, r.wall_s,
                (out_ / "trials.csv").string());
   return run_exit_code(fmt::format("shard {}", experiment::to_string(shard_)), r, *folder_);
@@ -191,6 +207,8 @@ void Cluster::prepare(experiment::StudyOptions& so) {
   so.out = out_;
   so.folder = folder_.get();
   so.manifest = experiment::make_manifest(base_, cells_, sweep_, shard_);
+  so.traces = traces_;
+  so.resuming = resumed_.has_value();
   if (resumed_) so.engine = experiment::resume_engine(*plan_, *rows_, inner_engine());
   else if (mpi_ && mpi_->size() > 1) so.engine = inner_engine();
 }

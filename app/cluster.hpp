@@ -73,6 +73,7 @@ class Cluster {
   experiment::Shard shard_;
   std::optional<experiment::Manifest> resumed_;  // the manifest of --resume DIR
   bool in_place_ = false;                        // --resume DIR without another --out
+  bool traces_ = false;                          // --traces, or a resumed run that wrote traces
   mpi::Session* mpi_ = nullptr;                  // under mpirun
   std::unique_ptr<experiment::ResultFolder> source_, folder_;  // --resume DIR read elsewhere; the folder written
   std::unique_ptr<experiment::Plan> plan_;

@@ -20,7 +20,9 @@
 #include "ibvs/io/trace_writer.hpp"
 #include "ibvs/sim/footprint.hpp"
 #include "ibvs/sim/trial.hpp"
+#include "out_folder.hpp"
 #include "study_commands.hpp"
+#include "validators.hpp"
 
 namespace ibvs::app {
 
@@ -30,7 +32,7 @@ namespace fs = std::filesystem;
 
 struct BatchOptions {
   std::vector<std::string> inputs;
-  std::string out = "results/batch";
+  std::string out;  // empty: results/<the input>/batch (several inputs: results/batch)
   std::vector<std::string> sets;
   int threads = 0;
   bool force = false;
@@ -106,10 +108,18 @@ namespace {
 int run_batch(const BatchOptions& o) {
   const std::vector<std::string> files = expand_inputs(o.inputs);
   if (files.empty()) {
-    fmt::print(stderr, "ibvs batch: no .json configs in {}\n", fmt::join(o.inputs, " "));
+    eprint("ibvs batch: no .json configs in {}\n", fmt::join(o.inputs, " "));
     return kBadInput;
   }
   const std::vector<std::string> names = member_names(files);  // before anything runs: a clash runs nothing
+  std::string parent = o.out;
+  if (parent.empty()) {  // results/<folder or file>/batch[+--set ...], so that two batches never share members
+    const fs::path one = o.inputs.size() == 1 ? fs::path(o.inputs[0]) : fs::path();
+    const std::string stem = one.empty() ? "" : (one.has_filename() ? one : one.parent_path()).stem().string();
+    parent = (o.inputs.size() == 1 && !stem.empty() && stem != "." ? default_folder(stem, "batch", o.sets)
+                                                                     : fs::path("results") / "batch")
+                 .string();
+  }
   install_signal_handlers();
   struct Entry {
     std::string file, dir, kind = "-", status = "skipped", text;
@@ -121,13 +131,13 @@ int run_batch(const BatchOptions& o) {
     const std::string& file = files[i];
     Entry e;
     e.file = file;
-    e.dir = (fs::path(o.out) / names[i]).string();
+    e.dir = (fs::path(parent) / names[i]).string();
     if (stop_requested().load()) {
       entries.push_back(e);
       ++failed;
       continue;
     }
-    if (!o.quiet) fmt::print(stderr, "== {} -> {}\n", file, e.dir);
+    if (!o.quiet) eprint("== {} -> {}\n", file, e.dir);
     Brief brief;
     const auto t0 = std::chrono::steady_clock::now();
     const int code = guarded([&] {
@@ -167,11 +177,11 @@ int run_batch(const BatchOptions& o) {
 
   std::size_t wf = 6, wd = 6;
   for (const auto& e : entries) wf = std::max(wf, e.file.size()), wd = std::max(wd, e.dir.size());
-  fmt::print("{:<{}}  {:<5}  {:<11}  {:>8}  {:<{}}  {}\n", "config", wf, "kind", "status", "time", "folder", wd, "result");
+  oprint("{:<{}}  {:<5}  {:<11}  {:>8}  {:<{}}  {}\n", "config", wf, "kind", "status", "time", "folder", wd, "result");
   for (const auto& e : entries)
-    fmt::print("{:<{}}  {:<5}  {:<11}  {:>8}  {:<{}}  {}\n", e.file, wf, e.kind, e.status,
+    oprint("{:<{}}  {:<5}  {:<11}  {:>8}  {:<{}}  {}\n", e.file, wf, e.kind, e.status,
                e.status == "skipped" ? "-" : fmt::format("{:.2f} s", e.wall), e.dir, wd, e.text);
-  fmt::print("{} of {} configs ok\n", entries.size() - static_cast<std::size_t>(failed), entries.size());
+  oprint("{} of {} configs ok\n", entries.size() - static_cast<std::size_t>(failed), entries.size());
   return failed ? kFailure : kOk;
 }
 
@@ -182,9 +192,11 @@ void setup_batch(CLI::App& app, int& exit_code, const std::string& command_line)
   o->command_line = command_line;
   CLI::App* sub = app.add_subcommand("batch", "Run several configs (run, mc or sweep, as each says) into DIR/<config name>/");
   sub->add_option("configs", o->inputs, "Configs, or folders whose *.json are all run")->required();
-  sub->add_option("-o,--out", o->out, "Parent folder of the results (default: results/batch)");
+  check_out_folder(sub->add_option("-o,--out", o->out,
+                                   "Parent folder of the results (default: results/<input>/batch, e.g. results/paper/batch "
+                                   "for configs/paper/; results/batch for several inputs)"));
   sub->add_option("-s,--set", o->sets, "Override a key in every config (repeatable)");
-  sub->add_option("-j,--threads", o->threads, "OpenMP threads of each mc or sweep")->check(CLI::Range(1, 4096));
+  sub->add_option("-j,--threads", o->threads, "OpenMP threads of each mc or sweep")->check(integer_in(1, 4096));
   sub->add_flag("-f,--force", o->force, "Overwrite existing results");
   sub->add_flag("-q,--quiet", o->quiet, "Only the final table");
   sub->footer(

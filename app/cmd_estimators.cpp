@@ -23,14 +23,14 @@ struct EstimatorsOptions {
 
 int run_estimators(const EstimatorsOptions& o) {
   if (o.names) {
-    for (const EstimatorInfo* e : all_estimators()) fmt::print("{}\n", e->name);
+    for (const EstimatorInfo* e : all_estimators()) oprint("{}\n", e->name);
     return kOk;
   }
   if (o.name.empty()) {
     std::size_t w = 4;
     for (const EstimatorInfo* e : all_estimators()) w = std::max(w, e->name.size());
-    for (const EstimatorInfo* e : all_estimators()) fmt::print("{:<{}}  {}\n", e->name, w, e->summary);
-    if (!o.tsv) fmt::print("\nKeys of one: ibvs estimators NAME; choose one: --set estimator.type=NAME\n");
+    for (const EstimatorInfo* e : all_estimators()) oprint("{:<{}}  {}\n", e->name, w, e->summary);
+    if (!o.tsv) oprint("\nKeys of one: ibvs estimators NAME; choose one: --set estimator.type=NAME\n");
     return kOk;
   }
   const EstimatorInfo* info = find_estimator(o.name);
@@ -42,25 +42,25 @@ int run_estimators(const EstimatorsOptions& o) {
       known += fmt::format("{}\"{}\"", known.empty() ? "" : ", ", e->name);
     }
     const std::string near = config::nearest(o.name, names);
-    fmt::print(stderr, "ibvs estimators: unknown estimator \"{}\"{}; expected one of {}\n", o.name,
-               near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known);
+    eprint("ibvs estimators: unknown estimator \"{}\"{}; expected one of {}\n", o.name,
+           near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known);
     return kBadInput;
   }
   if (o.tsv) {
-    fmt::print("{}", format_key_table(info->keys(), "estimator.", true));
+    oprint_text(format_key_table(info->keys(), "estimator.", true));
     return kOk;
   }
-  fmt::print("{}: {}\n\n", info->name, info->summary);
+  oprint("{}: {}\n\n", info->name, info->summary);
   if (info->keys().empty()) {
-    fmt::print("It has no keys besides \"type\".\n");
+    oprint("It has no keys besides \"type\".\n");
   } else {
-    fmt::print("Keys of /estimator besides \"type\" (path, type, default, range, then meaning):\n");
-    fmt::print("{}", format_key_table(info->keys(), "estimator.", false));
+    oprint("Keys of /estimator besides \"type\" (path, type, default, range, then meaning):\n");
+    oprint_text(format_key_table(info->keys(), "estimator.", false));
   }
-  fmt::print("\nUse it: --set estimator.type={}", info->name);
+  oprint("\nUse it: --set estimator.type={}", info->name);
   for (const auto& k : info->keys())
-    if (k.default_json.empty()) fmt::print(" --set estimator.{}=VALUE", k.name);
-  fmt::print("\n");
+    if (k.default_json.empty()) oprint(" --set estimator.{}=VALUE", k.name);
+  oprint("\n");
   return kOk;
 }
 

@@ -165,7 +165,7 @@ struct InitOptions {
 
 int run_init(const InitOptions& o) {
   if (o.list) {
-    for (const Preset& p : kPresets) fmt::print("{:<14} {}\n", p.name, p.summary);
+    for (const Preset& p : kPresets) oprint("{:<14} {}\n", p.name, p.summary);
     return kOk;
   }
   const Preset* preset = nullptr;
@@ -178,23 +178,23 @@ int run_init(const InitOptions& o) {
     const std::string near = config::nearest(o.preset, names);
     std::string known;
     for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-    fmt::print(stderr, "ibvs init: unknown preset \"{}\"{}; expected one of {}\n", o.preset,
-               near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known);
+    eprint("ibvs init: unknown preset \"{}\"{}; expected one of {}\n", o.preset,
+           near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known);
     return kBadInput;
   }
   if (o.file.empty()) {
-    fmt::print(stderr, "ibvs init: expected the FILE to write (or --list, or - for stdout)\n");
+    eprint("ibvs init: expected the FILE to write (or --list, or - for stdout)\n");
     return kBadInput;
   }
   if (o.file == "-") {
-    fmt::print("{}", preset->text);
+    oprint_text(preset->text);
     return kOk;
   }
   io::AtomicFile out(o.file, o.force);
   out.write(preset->text);
   out.commit();
-  fmt::print("wrote {} (preset {})\nnext:  ibvs validate {}  &&  ibvs {}\n", o.file, preset->name, o.file,
-             fmt::format(fmt::runtime(preset->next), o.file));
+  oprint("wrote {} (preset {})\nnext:  ibvs validate {}  &&  ibvs {}\n", o.file, preset->name, o.file,
+         fmt::format(fmt::runtime(preset->next), o.file));
   return kOk;
 }
 

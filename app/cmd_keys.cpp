@@ -115,21 +115,16 @@ std::string markdown_reference() {
   return s;
 }
 
-int run_keys(const KeysOptions& o) {
-  if (o.schema) {
-    fmt::print("{}\n", config::config_schema().dump(2));
-    return kOk;
-  }
-  if (o.markdown) {
-    fmt::print("{}", markdown_reference());
-    return kOk;
-  }
+/// What `ibvs keys` prints with the flags of o.
+std::string keys_text(const KeysOptions& o) {
+  if (o.schema) return config::config_schema().dump(2) + "\n";
+  if (o.markdown) return markdown_reference();
   if (o.names) {
     // For shell completion of --set: every dotted key path, once.
     std::set<std::string> seen;
-    std::vector<std::string> out;
+    std::string out;
     auto add = [&](std::string s) {
-      if (seen.insert(s).second) out.push_back(std::move(s));
+      if (seen.insert(s).second) out += s + "\n";
     };
     for (const auto& b : config::core_blocks())
       for (const auto& path : aliases(b.path))
@@ -140,8 +135,7 @@ int run_keys(const KeysOptions& o) {
     add("estimator.type");
     for (const EstimatorInfo* e : all_estimators())
       for (const auto& k : e->keys()) add("estimator." + k.name);
-    for (const auto& s : out) fmt::print("{}\n", s);
-    return kOk;
+    return out;
   }
   std::string text;
   for (const auto& b : config::core_blocks()) {
@@ -158,7 +152,12 @@ int run_keys(const KeysOptions& o) {
     if (e->keys().empty() && !o.tsv) text += "  (no other keys)\n";
     text += format_key_table(e->keys(), "estimator.", o.tsv);
   }
-  fmt::print("{}", text);
+  return text;
+}
+
+/// One write; a refused stdout is reported by guarded() (exit 1), as for every subcommand.
+int run_keys(const KeysOptions& o) {
+  oprint_text(keys_text(o));
   return kOk;
 }
 

@@ -2,7 +2,9 @@
 // --help (each subcommand's description, options and footer), so the two
 // cannot drift. Hidden; the build writes it to ibvs.1 and cmake --install puts
 // it under share/man/man1.
-#include <fstream>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -91,14 +93,16 @@ void setup_man(CLI::App& app, int& exit_code) {
     exit_code = guarded([&] {
       const std::string page = man_page(*root);
       if (o->out.empty()) {
-        fmt::print("{}", page);
+        oprint_text(page);
         return kOk;
       }
-      std::ofstream f(o->out, std::ios::binary);
-      f << page;
-      f.close();
-      if (!f) {
-        fmt::print(stderr, "ibvs man: cannot write {}\n", o->out);
+      errno = 0;
+      std::FILE* f = std::fopen(o->out.c_str(), "wb");
+      bool ok = f && std::fwrite(page.data(), 1, page.size(), f) == page.size();
+      int err = errno;
+      if (f && std::fclose(f) != 0 && ok) ok = false, err = errno;
+      if (!ok) {
+        eprint("ibvs man: cannot write {}: {}\n", o->out, std::strerror(err));
         return kFailure;
       }
       return kOk;

@@ -38,7 +38,7 @@ int run_mc(const McOptions& o, Brief* brief) {
   Cluster cluster(o, cfg, {&cfg}, false, std::move(manifest));  // the folder, --shard, --resume, mpirun
   if (auto code = cluster.serve()) return *code;  // MPI ranks > 0 stop here: rank 0 speaks for the run
   if (std::string why; cfg.monte_carlo.trials > 1 && !experiment::trials_can_differ(cfg, &why))
-    fmt::print(stderr,
+    eprint(
                "ibvs mc: warning: the {} trials of {} cannot differ ({}): every row will repeat trial 0; "
                "for a study give a start spread, e.g. --set monte_carlo.initial_translation_sigma=0.01\n",
                cfg.monte_carlo.trials, file, why);
@@ -52,7 +52,7 @@ int run_mc(const McOptions& o, Brief* brief) {
   cluster.finish();
   bar.finish();
 
-  if (!o.quiet && o.table) fmt::print("{}", format_mc_summary(cfg.name, cfg.estimator_type, r));
+  if (!o.quiet && o.table) oprint("{}", format_mc_summary(cfg.name, cfg.estimator_type, r));
   if (brief) {
     brief->kind = "mc";
     brief->text = fmt::format("{} trials, success {}{}", r.done, pct(r.cells[0].success_rate()), r.partial ? ", partial" : "");

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "study_commands.hpp"
 #include "common.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/records/result_folder.hpp"
@@ -15,6 +16,7 @@
 #include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/engines/study.hpp"
 #include "ibvs/io/atomic_file.hpp"
+#include "ibvs/io/dir.hpp"
 #include "ibvs/experiment/records/summary.hpp"
 #include "version.hpp"
 
@@ -40,13 +42,22 @@ int run_merge(const MergeOptions& o) {
     if (fs::weakly_canonical(d, ec) == fs::weakly_canonical(o.out, ec))
       throw io::OutputError(fmt::format("--out {} is one of the shard folders; merge into another folder", o.out));
   std::vector<experiment::Manifest> ms;
-  for (const auto& d : o.dirs) ms.push_back(experiment::read_manifest(d));  // checks its resolved config's hash
+  for (const auto& d : o.dirs) {
+    if (const auto pid = experiment::live_holder(d))
+      throw io::OutputError(fmt::format("{}: the shard is still running (ibvs pid {} holds the folder); merge once it "
+                                        "has ended",
+                                        d, *pid));
+    ms.push_back(experiment::read_manifest(d));  // checks the manifest whole
+  }
   const experiment::Manifest& first = ms[0];
   for (std::size_t i = 1; i < ms.size(); ++i) {
-    if (ms[i].config_hash != first.config_hash)
-      throw io::OutputError(fmt::format(
-          "{} is a run of config hash {} ({}), but {} of {} ({}): shards of different configs cannot be merged",
-          o.dirs[i], ms[i].config_hash, ms[i].config_file, o.dirs[0], first.config_hash, first.config_file));
+    if (ms[i].config_hash != first.config_hash) {
+      const auto diff = experiment::first_difference(ms[i].resolved, first.resolved, o.dirs[i], o.dirs[0]);
+      throw io::OutputError(fmt::format("{} and {} are runs of different configs ({}): shards of different configs "
+                                        "cannot be merged",
+                                        o.dirs[i], o.dirs[0],
+                                        diff.value_or("config hash " + ms[i].config_hash + " vs " + first.config_hash)));
+    }
     if (ms[i].shard.count != first.shard.count)
       throw io::OutputError(fmt::format("{} is shard {} but {} is shard {}: all must split the run into as many shards",
                                         o.dirs[i], experiment::to_string(ms[i].shard), o.dirs[0],
@@ -77,15 +88,18 @@ int run_merge(const MergeOptions& o) {
     const std::string finish =
         fmt::format("finish it with\n  {} {} --resume {}", experiment::shell_word(experiment::command_name()),
                     command_of(ms[i]), experiment::shell_word(o.dirs[i]));
-    if (!fs::exists(trials))
-      throw io::OutputError(fmt::format("{}: shard {} has no trials.csv (killed?); {}", o.dirs[i],
-                                        experiment::to_string(ms[i].shard), finish));
+    if (io::entry_type(trials).empty())
+      throw io::OutputError(fmt::format("{}: shard {} has no trials.csv: it was stopped before it finished; {}",
+                                        o.dirs[i], experiment::to_string(ms[i].shard), finish));
     // Its rows as the shard wrote them: the digest its manifest recorded when trials.csv was committed.
     experiment::verify_rows(o.dirs[i], ms[i], true);
     const experiment::ExistingRows rows(plan, {trials}, first.kind == "sweep", true);
     if (rows.missing() > 0)
       throw io::OutputError(fmt::format("{}: shard {} holds {} of its {} trials; {}", o.dirs[i],
                                         experiment::to_string(ms[i].shard), rows.present(), plan.size(), finish));
+    if (!ms[i].rows->complete)
+      throw io::OutputError(fmt::format("{}: shard {} did not finish (its manifest records it as incomplete); {}",
+                                        o.dirs[i], experiment::to_string(ms[i].shard), finish));
     files.push_back(trials);
   }
 
@@ -123,7 +137,7 @@ int run_merge(const MergeOptions& o) {
   if (!o.quiet) {
     std::string written;
     for (const auto& p : r.written) written += (written.empty() ? "" : ", ") + p.string();
-    fmt::print("{}: merged {} shards, {} trials, {} converged -> {}\n", base.name, n, r.done, r.successes, written);
+    oprint("{}: merged {} shards, {} trials, {} converged -> {}\n", base.name, n, r.done, r.successes, written);
   }
   return kOk;
 }
@@ -136,7 +150,7 @@ void setup_merge(CLI::App& app, int& exit_code, const std::string& command_line)
   CLI::App* sub = app.add_subcommand("merge", "Join the folders of --shard K/N runs into one mc or sweep result");
   sub->add_option("dirs", o->dirs, "The shard folders (each holds manifest.json and trials.csv)")
       ->required()->check(CLI::ExistingDirectory);
-  sub->add_option("-o,--out", o->out, "Output folder for trials.csv, summary.json (and sweep.csv)")->required();
+  check_out_folder(sub->add_option("-o,--out", o->out, "Output folder for trials.csv, summary.json (and sweep.csv)")->required());
   sub->add_flag("-f,--force", o->force, "Overwrite existing results in OUT");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
   sub->footer(

@@ -71,9 +71,8 @@ std::vector<fs::path> script_candidates() {
 int run_plot(const PlotOptions& o) {
   const fs::path python = find_python();
   if (python.empty()) {
-    fmt::print(stderr,
-               "ibvs plot: no python3 found (looked for $IBVS_PYTHON, /usr/bin/python3 and python3 on PATH); "
-               "install Debian's python3-matplotlib (apt install python3-matplotlib)\n");
+    eprint("ibvs plot: no python3 found (looked for $IBVS_PYTHON, /usr/bin/python3 and python3 on PATH); "
+           "install Debian's python3-matplotlib (apt install python3-matplotlib)\n");
     return kBadInput;
   }
   fs::path script;
@@ -87,7 +86,7 @@ int run_plot(const PlotOptions& o) {
     looked += (looked.empty() ? "" : ", ") + p.string();
   }
   if (script.empty()) {
-    fmt::print(stderr, "ibvs plot: the plotting script ibvs_plot.py was not found (looked in {})\n",
+    eprint("ibvs plot: the plotting script ibvs_plot.py was not found (looked in {})\n",
                looked.empty() ? "no place" : looked);
     return kBadInput;
   }
@@ -100,20 +99,27 @@ int run_plot(const PlotOptions& o) {
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
 
+  std::fflush(stdout);  // nothing of ours may follow the script's own lines
   pid_t pid = 0;
   if (const int err = ::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ); err != 0) {
-    fmt::print(stderr, "ibvs plot: cannot start {}: {}; install Debian's python3-matplotlib\n", python.string(),
+    eprint("ibvs plot: cannot start {}: {}; install Debian's python3-matplotlib\n", python.string(),
                std::strerror(err));
     return kBadInput;
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) {
-      fmt::print(stderr, "ibvs plot: waiting for {} failed: {}\n", python.string(), std::strerror(errno));
+      eprint("ibvs plot: waiting for {} failed: {}\n", python.string(), std::strerror(errno));
       return kFailure;
     }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);  // the script's own: 0, 1 or 2 (docs/plotting.md)
-  fmt::print(stderr, "ibvs plot: {} was killed by signal {}\n", script.string(), WTERMSIG(status));
+  if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);
+    if (code == kOk || code == kFailure || code == kBadInput) return code;  // the script's own (docs/plotting.md)
+    // Not a status the script gives (an interpreter that failed at exit, ...): it did not finish as asked.
+    eprint("ibvs plot: {} ended with exit status {} (expected 0, 1 or 2)\n", script.string(), code);
+    return kFailure;
+  }
+  eprint("ibvs plot: {} was killed by signal {}\n", script.string(), WTERMSIG(status));
   return kFailure;
 }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/csv.hpp"
+#include "ibvs/io/dir.hpp"
 #include "summary.hpp"
 
 namespace ibvs::app {
@@ -39,13 +41,27 @@ struct ShowOptions {
 enum class Kind { none, run, trace_only, monte_carlo, sweep, shard, batch };
 
 json read_json_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw io::OutputError(fmt::format("cannot read {}", p.string()));
+  { io::InputFile check(p); }  // a regular file, not a link, a FIFO or a device
   try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
+    return config::read_json(p.string());  // bounded in size and depth (config/json_text.hpp)
+  } catch (const config::ConfigError& e) {
     throw io::OutputError(fmt::format("{} is not the JSON ibvs writes: {}", p.string(), e.what()));
   }
+}
+
+/// Whether DIR/trials.csv is what its run recorded (manifest.json's digest and
+/// row count): a warning when not, nothing when it is or no manifest says.
+std::optional<std::string> rows_warning(const fs::path& dir) {
+  if (io::entry_type(dir / experiment::kManifestName).empty()) return std::nullopt;
+  try {
+    const experiment::Manifest m = experiment::read_manifest(dir);
+    experiment::verify_rows(dir, m, true);
+  } catch (const io::OutputError& e) {
+    return fmt::format("the rows cannot be vouched for, so the summary above is of the rows as they are, not as the "
+                       "run wrote them: {}",
+                       e.what());
+  }
+  return std::nullopt;
 }
 
 std::string summary_kind(const fs::path& dir) {
@@ -155,11 +171,12 @@ std::string show_shard(const fs::path& dir) {
 
 /// An older run folder, with trace.csv but no run.json: what its last row says.
 std::string show_trace_only(const fs::path& dir, bool color) {
-  std::ifstream in(dir / "trace.csv", std::ios::binary);
+  io::InputFile in(dir / "trace.csv");
   std::string header, line, last;
-  std::getline(in, header);
+  bool terminated = false;
+  in.line(header, terminated, io::kMaxRecordBytes);
   std::uint64_t rows = 0;
-  while (std::getline(in, line))
+  while (in.line(line, terminated, io::kMaxRecordBytes))
     if (!line.empty()) last = line, ++rows;
   auto split = [](std::string text) {
     if (!text.empty() && text.back() == '\r') text.pop_back();
@@ -258,23 +275,36 @@ int run_show(const ShowOptions& o) {
   const bool color = color_enabled(stdout, o.no_color);
   try {
     if (k != Kind::batch) {
-      fmt::print("{}", o.json ? record_of(dir, k).dump(2) + "\n" : show_one(dir, k, color));
+      oprint("{}", o.json ? record_of(dir, k).dump(2) + "\n" : show_one(dir, k, color));
+      if (const auto w = rows_warning(dir)) {
+        std::fflush(stdout);
+        eprint("ibvs show: {}\n", *w);
+        return kBadInput;
+      }
       return kOk;
     }
     const auto members = batch_members(dir);
     if (o.json) {
       json all = json::object();
       for (const auto& m : members) all[m.filename().string()] = record_of(m, leaf_kind(m));
-      fmt::print("{}\n", all.dump(2));
+      oprint("{}\n", all.dump(2));
       return kOk;
     }
     std::size_t w = 6;
     for (const auto& m : members) w = std::max(w, m.filename().string().size());
-    fmt::print("{}: batch of {} results\n", dir.string(), members.size());
+    oprint("{}: batch of {} results\n", dir.string(), members.size());
     for (const auto& m : members)
-      fmt::print("  {:<{}}  {:<16}  {}\n", m.filename().string(), w, kind_name(leaf_kind(m)), member_status(m, leaf_kind(m)));
-    for (const auto& m : members) fmt::print("\n== {}\n{}", m.string(), show_one(m, leaf_kind(m), color));
-    return kOk;
+      oprint("  {:<{}}  {:<16}  {}\n", m.filename().string(), w, kind_name(leaf_kind(m)), member_status(m, leaf_kind(m)));
+    int code = kOk;
+    for (const auto& m : members) {
+      oprint("\n== {}\n{}", m.string(), show_one(m, leaf_kind(m), color));
+      if (const auto warning = rows_warning(m)) {
+        std::fflush(stdout);
+        eprint("ibvs show: {}: {}\n", m.string(), *warning);
+        code = kBadInput;
+      }
+    }
+    return code;
   } catch (const json::exception& e) {
     throw io::OutputError(fmt::format("{}: a record lacks what ibvs writes ({})", dir.string(), e.what()));
   } catch (const std::runtime_error& e) {
@@ -293,12 +323,14 @@ void setup_show(CLI::App& app, int& exit_code) {
   sub->add_flag("--no-color", o->no_color, "No colour (also: NO_COLOR=1)");
   sub->footer(
       "Examples:\n"
-      "  ibvs show results/visp-tutorial           # the summary `ibvs run` printed\n"
-      "  ibvs show results/four-points-mc --json   # summary.json\n"
+      "  ibvs show results/visp-tutorial/run          # the summary `ibvs run` printed\n"
+      "  ibvs show results/four-points-mc/mc --json   # summary.json\n"
+      "  ibvs show results/four-points-mc             # every result of that config (run, mc, sweep, ...)\n"
       "A run folder is read from run.json (an older one with only trace.csv: its last row); mc and sweep\n"
       "from summary.json and trials.csv; a shard from manifest.json and trials.csv; a batch folder lists\n"
       "its members, then prints each one's summary. docs/file-formats.md.\n"
-      "Exit status: 0 shown; 2 not a result folder, or a record that cannot be read.");
+      "Exit status: 0 shown; 2 not a result folder, a record that cannot be read, or rows that do not match\n"
+      "the digest their manifest.json records (the summary is printed, then what does not match).");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_show(*o); }); });
 }
 

@@ -57,11 +57,11 @@ void merge_varies(json& j, const std::vector<std::string>& varies, const std::st
   for (const auto& v : varies) {
     const auto eq = v.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
-      throw config::ConfigError(file, {{"", fmt::format("--vary {}: expected KEY=V1,V2,..., e.g. noise.pixel_sigma=0,0.5,1", v)}});
+      throw config::ConfigError(file, {{"", fmt::format("--vary {}: expected KEY=V1,V2,..., e.g. noise.pixel_sigma=0,0.5,1", config::clip(v))}});
     json values = json::array();
     for (const auto& text : split_values(v.substr(eq + 1))) {
-      if (text.empty()) throw config::ConfigError(file, {{"", fmt::format("--vary {}: empty value", v)}});
-      auto x = config::parse_json_value(text, file, fmt::format("--vary {}", v.size() > 80 ? v.substr(0, 77) + "..." : v));
+      if (text.empty()) throw config::ConfigError(file, {{"", fmt::format("--vary {}: empty value", config::clip(v))}});
+      auto x = config::parse_json_value(text, file, fmt::format("--vary {}", config::clip(v)));
       values.push_back(x ? std::move(*x) : json(text));
     }
     if (!j.contains("sweep") || !j["sweep"].is_object()) j["sweep"] = json::object();
@@ -112,7 +112,7 @@ int run_sweep(const SweepOptions& o, Brief* brief) {
     for (const auto& a : base.sweep.axes) axes.push_back(a.key);
     std::vector<SweepCellLabel> labels;
     for (const auto& c : cells) labels.push_back({c.values, c.cfg.estimator_type});
-    fmt::print("{}", format_sweep_summary(base.name, axes, labels, r));
+    oprint("{}", format_sweep_summary(base.name, axes, labels, r));
   }
   if (brief) {
     brief->kind = "sweep";

@@ -28,8 +28,8 @@ int run_validate(const ValidateOptions& o) {
   std::string cells;
   if (!cfg.sweep.axes.empty())
     cells = fmt::format(", {} sweep cells", experiment::expand_sweep(cfg, kFailingCellsShown).size());
-  fmt::print("{}: ok ({} points, estimator \"{}\", interaction {}{})\n", o.config, cfg.points.cols(),
-             cfg.estimator_type, cfg.resolved.value("/control/interaction"_json_pointer, std::string("current")), cells);
+  oprint("{}: ok ({} points, estimator \"{}\", interaction {}{})\n", o.config, cfg.points.cols(),
+         cfg.estimator_type, cfg.resolved.value("/control/interaction"_json_pointer, std::string("current")), cells);
   return kOk;
 }
 

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "common.hpp"
+
 namespace ibvs::app {
 
 bool show_progress(bool quiet) { return !quiet && ::isatty(STDERR_FILENO) == 1; }
@@ -38,14 +40,12 @@ void Progress::update(std::uint64_t done, std::uint64_t successes) {
   last_ = now;
   shown_ = true;
   const double elapsed = std::chrono::duration<double>(now - t0_).count();
-  fmt::print(stderr, "\r\033[K{}{}", label_.empty() ? "" : label_ + "  ", format(done, total_, successes, elapsed));
-  std::fflush(stderr);
+  eprint("\r\033[K{}{}", label_.empty() ? "" : label_ + "  ", format(done, total_, successes, elapsed));
 }
 
 void Progress::finish() {
   if (!enabled_ || !shown_) return;
-  fmt::print(stderr, "\r\033[K");
-  std::fflush(stderr);
+  eprint_text("\r\033[K");
   shown_ = false;
   enabled_ = false;
 }

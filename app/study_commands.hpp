@@ -2,6 +2,7 @@
 // `ibvs mc` and `ibvs sweep` as functions (so that `ibvs batch` runs them too),
 // and the option set-up and run report the two share (study_options.cpp).
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -9,9 +10,13 @@
 
 namespace CLI {
 class App;
+class Option;
 }
 
 namespace ibvs::app {
+
+/// --out FOLDER: an empty name is refused (it would silently mean the default folder).
+void check_out_folder(CLI::Option* out);
 
 class Progress;
 
@@ -23,6 +28,8 @@ struct RunOptions {
   bool force = false;
   bool quiet = false;
   long long trial = -1;  // --trial K: trial K of the Monte Carlo study (experiment/draw.hpp)
+  long long cell = -1;   // --cell C: of sweep cell C
+  std::string study;     // --study DIR: the mc or sweep whose trial K is replayed (config from its manifest)
   bool watch = false;     // live terminal view (watch.hpp)
   double speed = 1;       // --watch playback, multiples of real time
   bool no_color = false;  // summary and view without colour
@@ -43,12 +50,15 @@ struct McOptions {
   bool table = true;    // print the table (batch prints its own)
   std::string shard;    // --shard K/N (cluster.hpp)
   std::string resume;   // --resume DIR (cluster.hpp)
+  std::vector<std::string> varies;  // sweep only: --vary KEY=V1,V2,...
   std::string command_line;  // as typed, for summary.json
 };
 
-struct SweepOptions : McOptions {
-  std::vector<std::string> varies;  // --vary KEY=V1,V2,...
-};
+struct SweepOptions : McOptions {};
+
+/// The folder an mc (or a sweep: sweep true) writes without --out:
+/// results/<config>/mc (or sweep) with its --set, --trials, --vary and --shard.
+std::filesystem::path study_folder(const McOptions& o, bool sweep);
 
 /// What batch shows of a run: a one-line result.
 struct Brief {

@@ -15,14 +15,26 @@ std::string val(double x, const char* f = "{:.4g}") { return std::isfinite(x) ? 
 std::string pct(double x, const char* f = "{:.1f} %") { return val(100 * x, f); }
 }  // namespace
 
+std::uint64_t decided_trials(const experiment::RunTally& r) {
+  std::uint64_t n = 0;
+  for (const auto& c : r.cells) n += c.decided();
+  return n;
+}
+
+std::string trials_done_text(const experiment::RunTally& r) {
+  // A row of status interrupted has no verdict: it is not a finished trial.
+  if (r.partial) return fmt::format("interrupted: {} of {} trials finished", decided_trials(r), r.total);
+  return fmt::format("{} of {} trials", r.done, r.total);
+}
+
 std::string format_mc_summary(const std::string& name, const std::string& estimator, const experiment::StudyResult& r) {
   std::string out;
   using experiment::Outcome;
   const auto& s = r.cells[0];
   const auto [lo, hi] = s.success_interval();
-  out += fmt::format("{}: {} of {} trials{}, estimator {}, {} thread{}, {:.3g} s ({:.4g} trials/s)\n", name, r.done,
-             r.total, r.partial ? " (partial: interrupted)" : "", estimator, r.threads,
-             r.threads == 1 ? "" : "s", r.wall_s, r.wall_s > 0 ? static_cast<double>(r.done) / r.wall_s : 0.0);
+  out += fmt::format("{}: {}, estimator {}, {} thread{}, {:.3g} s ({:.4g} trials/s)\n", name, trials_done_text(r),
+             estimator, r.threads, r.threads == 1 ? "" : "s", r.wall_s,
+             r.wall_s > 0 ? static_cast<double>(decided_trials(r)) / r.wall_s : 0.0);
   out += fmt::format("  success rate  {}  (95 % Wilson interval {} .. {}, {} of {})\n", pct(s.success_rate()), pct(lo),
              pct(hi), s.successes(), s.decided());
   std::string counts;
@@ -40,7 +52,9 @@ std::string format_mc_summary(const std::string& name, const std::string& estima
     out += fmt::format("  depth < {} %   settled in {} of {} trials, median iteration {}\n",
                experiment::DepthMetrics::kThresholds[j], s.settle(j).size(), s.depth_errors().size(),
                val(experiment::quantile(s.settle(j), 0.5), "{:.4g}"));
-  if (!s.nees().empty()) out += fmt::format("  NEES          median {}  (1 for an honest zstd)\n", val(experiment::quantile(s.nees(), 0.5)));
+  if (!s.nees().empty())
+    out += fmt::format("  NEES          median {}  (about 1 when the estimated depth sigma is honest)\n",
+                       val(experiment::quantile(s.nees(), 0.5)));
   out += fmt::format("  true error    median {} px, p90 {} px  (final, without pixel noise)\n",
              val(experiment::quantile(s.true_errors(), 0.5)), val(experiment::quantile(s.true_errors(), 0.9)));
   out += fmt::format("  redraws       {}\n", s.redraws());
@@ -65,7 +79,7 @@ std::string format_sweep_summary(const std::string& name, const std::vector<std:
     for (const auto& v : cells[c].values) row.push_back(v.is_string() ? v.get<std::string>() : v.dump());
     const auto [lo, hi] = s.success_interval();
     row.push_back(cells[c].estimator);
-    row.push_back(fmt::format("{}/{}", s.done(), r.requested[c]));
+    row.push_back(fmt::format("{}/{}", s.decided(), r.requested[c]));  // an interrupted row is not done
     row.push_back(pct(s.success_rate(), "{:.1f}"));
     row.push_back(fmt::format("{} .. {}", pct(lo, "{:.1f}"), pct(hi, "{:.1f}")));
     row.push_back(val(experiment::quantile(s.iterations(), 0.5), "{:.4g}"));
@@ -79,9 +93,9 @@ std::string format_sweep_summary(const std::string& name, const std::vector<std:
   std::vector<std::size_t> w(head.size(), 0);
   for (const auto& row : rows)
     for (std::size_t i = 0; i < row.size(); ++i) w[i] = std::max(w[i], std::min<std::size_t>(row[i].size(), 40));
-  out += fmt::format("{}: {} cells, {} of {} trials{}, {} thread{}, {:.3g} s ({:.4g} trials/s)\n", name, cells.size(),
-             r.done, r.total, r.partial ? " (partial: interrupted)" : "", r.threads, r.threads == 1 ? "" : "s",
-             r.wall_s, r.wall_s > 0 ? static_cast<double>(r.done) / r.wall_s : 0.0);
+  out += fmt::format("{}: {} cells, {}, {} thread{}, {:.3g} s ({:.4g} trials/s)\n", name, cells.size(),
+             trials_done_text(r), r.threads, r.threads == 1 ? "" : "s", r.wall_s,
+             r.wall_s > 0 ? static_cast<double>(decided_trials(r)) / r.wall_s : 0.0);
   for (const auto& row : rows) {
     std::string line = " ";
     for (std::size_t i = 0; i < row.size(); ++i) line += fmt::format(" {:<{}}", row[i], w[i]);

@@ -1,6 +1,7 @@
 #include "summary.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -12,6 +13,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "common.hpp"
 #include "ibvs/io/csv.hpp"
 #include "ibvs/experiment/records/summary.hpp"
 
@@ -58,8 +60,16 @@ SummaryText& SummaryText::field(std::string_view label, std::string_view value) 
 }
 
 void SummaryText::print(std::FILE* out) const {
-  std::fwrite(text_.data(), 1, text_.size(), out);
-  std::fflush(out);
+  if (out == stdout) {
+    oprint_text(text_);
+    errno = 0;
+    if (std::fflush(stdout) != 0) throw StdoutError(errno);
+  } else if (out == stderr) {
+    eprint_text(text_);
+  } else {
+    std::fwrite(text_.data(), 1, text_.size(), out);
+    std::fflush(out);
+  }
 }
 
 void LastRowSink::row(const Trial& t) {

@@ -2,6 +2,7 @@
 // The readable summary printed after a run: status, iterations, final error,
 // depth errors, time and files; coloured on a terminal. The building blocks
 // (color_enabled, Tone, SummaryText) are for every subcommand's summary.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -35,6 +36,7 @@ class SummaryText {
   /// The text in its tone's colour (unchanged when colour is off).
   std::string paint(std::string_view text, Tone tone) const;
   const std::string& str() const { return text_; }
+  /// On stdout a failure throws StdoutError (exit 1); on stderr it is ignored.
   void print(std::FILE* out) const;
 
  private:
@@ -90,6 +92,10 @@ RunSummary run_summary_from_record(const nlohmann::json& j, const std::filesyste
 /// Now in UTC, ISO 8601: "2026-12-18T23:14:05Z".
 std::string utc_now_iso8601();
 
+/// Trials with a verdict, over every cell: rows of status interrupted are not counted.
+std::uint64_t decided_trials(const experiment::RunTally& r);
+/// "20 of 20 trials", or for a run that was stopped "interrupted: 3 of 20 trials finished".
+std::string trials_done_text(const experiment::RunTally& r);
 /// The table `ibvs mc` prints at the end (study_summary.cpp).
 std::string format_mc_summary(const std::string& name, const std::string& estimator, const experiment::StudyResult& r);
 /// What the sweep table shows of a cell besides its statistics.

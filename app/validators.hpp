@@ -9,6 +9,15 @@
 
 namespace ibvs::app {
 
+/// How --help shows the range [lo, hi]: "1 to 4096"; an upper bound beyond
+/// any count typed by hand (the largest trial index) is left out: "non-negative".
+inline std::string integer_range_words(long long lo, long long hi) {
+  if (hi < 1'000'000'000'000'000LL) return fmt::format("{} to {}", lo, hi);
+  if (lo == 0) return "non-negative";
+  if (lo == 1) return "positive";
+  return fmt::format("at least {}", lo);
+}
+
 /// A whole number in [lo, hi]: "expected a whole number from 1 to 1000000000, found \"abc\"".
 inline CLI::Validator integer_in(long long lo, long long hi) {
   return CLI::Validator(
@@ -23,7 +32,7 @@ inline CLI::Validator integer_in(long long lo, long long hi) {
         if (x < lo || x > hi) return fmt::format("{}, found {}", expected, x);
         return {};
       },
-      fmt::format("INT in [{}, {}]", lo, hi));
+      integer_range_words(lo, hi));
 }
 
 }  // namespace ibvs::app

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -460,11 +461,23 @@ std::string draw(const Config& cfg, const History& h, Status status, const ViewS
 TrialResult plain_trial(const Config& cfg, Workspace& ws, const TrialSetup& setup, TraceSink& sink) {
   History h(sink, ws.n);
   Trial t(cfg, ws, setup);
-  fmt::print("{:>7} {:>9} {:>11} {:>10} {:>10} {:>10} {:>9}\n", "k", "time", "error_norm", "error_px", "|v| m/s",
-             "|w| rad/s", "depth_%");
+  // A stdout that refuses the lines does not stop the trial: its trace is the
+  // product. The failure is said once and the run exits 1 (guarded()).
+  bool out_failed = false;
+  auto out = [&](const std::string& text) {
+    if (out_failed) return;
+    try {
+      oprint_text(text);
+    } catch (const StdoutError& e) {
+      out_failed = true;
+      report_stdout_error(e.error());
+    }
+  };
+  out(fmt::format("{:>7} {:>9} {:>11} {:>10} {:>10} {:>10} {:>9}\n", "k", "time", "error_norm", "error_px",
+                  "|v| m/s", "|w| rad/s", "depth_%"));
   auto line = [&] {
-    fmt::print("{:>7} {:>9.3f} {:>11.4e} {:>10.4g} {:>10.3e} {:>10.3e} {:>9.3f}\n", h.k, h.time, h.e, h.e_px,
-               h.v.head<3>().norm(), h.v.tail<3>().norm(), t.last_row().depth_error_pct.first);
+    out(fmt::format("{:>7} {:>9.3f} {:>11.4e} {:>10.4g} {:>10.3e} {:>10.3e} {:>9.3f}\n", h.k, h.time, h.e, h.e_px,
+                    h.v.head<3>().norm(), h.v.tail<3>().norm(), t.last_row().depth_error_pct.first));
   };
   int printed = -1;
   while (true) {
@@ -474,7 +487,8 @@ TrialResult plain_trial(const Config& cfg, Workspace& ws, const TrialSetup& setu
     if (s != Status::running) break;
   }
   if (h.rows > 0 && printed != h.k) line();
-  std::fflush(stdout);
+  errno = 0;
+  if (std::fflush(stdout) != 0 && !out_failed) report_stdout_error(errno);
   return t.result();
 }
 
@@ -504,8 +518,11 @@ TrialResult watch_trial(const Config& cfg, Workspace& ws, const TrialSetup& setu
   bool changed = true;
   auto show = [&] {
     const std::string frame = draw(cfg, h, t.status(), vs, g, opt.color);
-    std::fwrite(frame.data(), 1, frame.size(), stdout);
-    std::fflush(stdout);
+    // A terminal that refuses frames does not stop the trial (its trace is the
+    // product); the failure is said once, with its errno, and the run exits 1.
+    errno = 0;
+    if ((std::fwrite(frame.data(), 1, frame.size(), stdout) != frame.size() || std::fflush(stdout) != 0) && errno)
+      report_stdout_error(errno);
     last_draw = Clock::now();
     changed = false;
   };

@@ -6,7 +6,7 @@ add_library(ibvs_lib STATIC ${IBVS_SOURCES})
 target_include_directories(ibvs_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(ibvs_lib SYSTEM PUBLIC ${PCG_INCLUDE_DIR})
 target_link_libraries(ibvs_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-                               PRIVATE ibvs_options)
+                               PkgConfig::NETTLE PRIVATE ibvs_options)
 # The CLI's own options (warnings, sanitizers) apply to everything linking the library.
 target_link_libraries(ibvs_lib INTERFACE ibvs_options)
 set_target_properties(ibvs_lib PROPERTIES OUTPUT_NAME ibvs POSITION_INDEPENDENT_CODE ON)

@@ -9,8 +9,10 @@ add_library(ibvs_catch_main OBJECT catch_main.cpp)
 target_link_libraries(ibvs_catch_main PUBLIC Catch2::Catch2)
 
 # app/progress.cpp holds a pure formatting function the unit tests check
-# (tests/unit/test_progress.cpp); it needs nothing of the app but fmt.
-add_executable(ibvs_tests ${IBVS_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/app/progress.cpp $<TARGET_OBJECTS:ibvs_catch_main>)
+# (tests/unit/test_progress.cpp); it needs nothing of the app but fmt and the
+# checked stderr writer of app/common.cpp.
+add_executable(ibvs_tests ${IBVS_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/app/progress.cpp ${PROJECT_SOURCE_DIR}/app/common.cpp
+               $<TARGET_OBJECTS:ibvs_catch_main>)
 target_link_libraries(ibvs_tests PRIVATE ibvs_lib Catch2::Catch2)
 target_include_directories(ibvs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ibvs_tests PRIVATE
@@ -59,6 +61,12 @@ add_test(NAME layers.no_include_cycles_in_experiment
 add_test(NAME docs.named_paths_exist
          COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_paths.py ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:ibvs>)
+# The tour and the docs' command sequences run one after the other as written,
+# and none is refused (a folder in use, an earlier result, a file there).
+add_test(NAME docs.sequences_run_without_refusal
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_sequences.py ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:ibvs>)
+set_tests_properties(docs.sequences_run_without_refusal PROPERTIES TIMEOUT 900)
 # The man page ibvs(1) lists what --help lists, and groff reads it cleanly.
 add_test(NAME docs.man_page_matches_help
          COMMAND ${IBVS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_man.py $<TARGET_FILE:ibvs>)

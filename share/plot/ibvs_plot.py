@@ -9,13 +9,16 @@ The kind is read from the files in DIR (docs/plotting.md):
   sweep  sweep.csv (+ trials.csv, summary.json)
   batch  no result of its own, subfolders that are: each into FIGDIR/<subfolder>/
 Figures go to FIGDIR (default DIR/figures); the files written are printed one a line.
-Exit status: 0 done; 1 a figure failed; 2 nothing drawn (not a result folder,
-bad arguments, matplotlib missing). Needs Debian's python3-matplotlib.
+Exit status: 0 done; 1 a figure failed (or the list of files could not be
+printed); 2 nothing drawn (not a result folder, files that are not ibvs's, a
+figures folder that cannot be made, bad arguments, matplotlib missing). Needs
+Debian's python3-matplotlib.
 """
 import argparse
 import csv
 import json
 import math
+import os
 import pathlib
 import re
 import sys
@@ -28,9 +31,13 @@ try:
     import matplotlib.pyplot as plt
     from matplotlib.ticker import MaxNLocator
 except ImportError as e:  # noqa: BLE001
-    sys.stderr.write(f"ibvs plot: matplotlib is missing ({e}); install Debian's python3-matplotlib "
-                     "(apt install python3-matplotlib)\n")
-    sys.exit(2)
+    try:
+        sys.stderr.write(f"ibvs plot: matplotlib is missing ({e}); install Debian's python3-matplotlib "
+                         "(apt install python3-matplotlib)\n")
+        sys.stderr.flush()
+    except OSError:
+        pass
+    os._exit(2)  # not sys.exit: a failed flush of stderr at exit would make the status 120
 
 PROG = "ibvs plot"
 MAX_POINTS = 8  # per-point figures draw the first points only (one panel or line each)
@@ -40,6 +47,38 @@ DECIDED = {"converged", "max_iterations", "feature_lost", "diverged"}  # the Wil
 
 class NotAResult(Exception):
     """DIR holds nothing ibvs plot can draw (exit 2)."""
+
+
+class NotIbvsFile(Exception):
+    """A file of DIR is not what ibvs writes: binary, not UTF-8, not CSV, other columns.
+    Nothing is drawn from it (exit 2 when nothing at all was drawn)."""
+
+
+def say(text):
+    """A line on stderr; a stderr that is closed or full is ignored (the exit status says it)."""
+    try:
+        sys.stderr.write(text + "\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        silence(sys.stderr)
+
+
+def silence(stream):
+    """Points a failed stream at /dev/null, so that Python's flush at exit does not fail
+    again (it would turn the exit status into 120)."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, stream.fileno())
+        os.close(fd)
+    except (OSError, ValueError):
+        pass
+
+
+def os_error_text(e):
+    """'PATH: No space left on device' rather than '[Errno 28] No space left on device: PATH'."""
+    if e.filename is not None and e.strerror:
+        return f"{e.filename}: {e.strerror}"
+    return e.strerror or str(e)
 
 
 # ---------------------------------------------------------------- style
@@ -101,23 +140,41 @@ def number(text):
         return math.nan
 
 
+def not_ibvs_csv(path, why):
+    return NotIbvsFile(f"{path} is not an ibvs CSV file: {why}")
+
+
 def read_table(path, keep=None):
     """A CSV file as (header, {column: list of text}); quoted fields allowed.
-    keep(name) -> bool: only those columns are kept (a trace of many points is wide)."""
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if header is None:
-            raise ValueError(f"{path}: empty file, expected a header row")
-        idx = [j for j, h in enumerate(header) if keep is None or keep(h)]
-        cols = {header[j]: [] for j in idx}
-        lists = [cols[header[j]] for j in idx]
-        for k, r in enumerate(reader, start=2):
-            if len(r) != len(header):
-                raise ValueError(f"{path}: row {k} has {len(r)} fields, the header {len(header)}")
-            for j, lst in zip(idx, lists):
-                lst.append(r[j])
+    keep(name) -> bool: only those columns are kept (a trace of many points is wide).
+    A file that is not CSV text raises NotIbvsFile naming it."""
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if header is None:
+                raise not_ibvs_csv(path, "it is empty, expected a header row")
+            idx = [j for j, h in enumerate(header) if keep is None or keep(h)]
+            cols = {header[j]: [] for j in idx}
+            lists = [cols[header[j]] for j in idx]
+            for k, r in enumerate(reader, start=2):
+                if len(r) != len(header):
+                    raise not_ibvs_csv(path, f"line {k} has {len(r)} fields, the header {len(header)}")
+                for j, lst in zip(idx, lists):
+                    lst.append(r[j])
+    except UnicodeDecodeError as e:
+        raise not_ibvs_csv(path, f"it is not UTF-8 text (a byte 0x{e.object[e.start]:02x} cannot be read as "
+                                 "text); expected the CSV text that ibvs writes") from None
+    except csv.Error as e:  # a NUL byte, a field over the size limit
+        raise not_ibvs_csv(path, f"{e}") from None
     return header, cols
+
+
+def require_columns(path, cols, need, what):
+    missing = [c for c in need if c not in cols]
+    if missing:
+        raise not_ibvs_csv(path, f"expected {what} with the columns {', '.join(need)}; "
+                                 f"no column {', '.join(missing)}")
 
 
 def floats(texts):
@@ -126,7 +183,7 @@ def floats(texts):
 
 def read_json(path):
     try:
-        return json.loads(path.read_text())
+        return json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
 
@@ -199,10 +256,8 @@ def plot_run(d, out, fmt, written, title=None):
         return not m or int(m.group(2)) < MAX_POINTS
 
     header, cols = read_table(d / "trace.csv", keep=shown_column)
-    need = ["time", "error_norm", "error_norm_px", "vx", "tx", "tux", "u_0"]
-    missing = [c for c in need if c not in cols]
-    if missing:
-        raise ValueError(f"{d / 'trace.csv'}: not an ibvs trace (no column {', '.join(missing)})")
+    require_columns(d / "trace.csv", cols, ["time", "error_norm", "error_norm_px", "vx", "tx", "tux", "u_0"],
+                    "a trace of ibvs run")
     rows = len(cols["time"])
     if rows == 0:
         raise ValueError(f"{d / 'trace.csv'}: no rows after the header")
@@ -462,9 +517,8 @@ def histogram(ax, groups, xlabel):
 
 def plot_mc(d, out, fmt, written, title=None):
     _, cols = read_table(d / "trials.csv")
-    for c in ["status", "iterations", "depth_error_pct_mean"]:
-        if c not in cols:
-            raise ValueError(f"{d / 'trials.csv'}: not an ibvs trials.csv (no column {c})")
+    require_columns(d / "trials.csv", cols, ["status", "iterations", "depth_error_pct_mean"],
+                    "the trials of ibvs mc")
     summary = read_json(d / "summary.json") or {}
     name = title or summary.get("name") or d.name
     status = cols["status"]
@@ -565,8 +619,7 @@ def short_value(key, text):
 def plot_sweep(d, out, fmt, written, x=None, title=None):
     header, cols = read_table(d / "sweep.csv")
     summary = read_json(d / "summary.json") or {}
-    if "cell" not in header or "estimator_type" not in header:
-        raise ValueError(f"{d / 'sweep.csv'}: not an ibvs sweep.csv (no column cell or estimator_type)")
+    require_columns(d / "sweep.csv", cols, ["cell", "estimator_type"], "the cells of ibvs sweep")
     axes = [a.get("key") for a in summary.get("axes", []) if isinstance(a, dict) and a.get("key") in cols]
     if not axes:  # the columns between cell and estimator_type
         axes = header[header.index("cell") + 1:header.index("estimator_type")]
@@ -660,30 +713,62 @@ def kind_of(d):
     return None
 
 
-def plot_dir(d, out, fmt, x, written, failures, top=True):
+def batch_members(d):
+    """The subfolders of d that are results of their own (one level down only)."""
+    return sorted(p for p in d.iterdir() if p.is_dir() and p.name != "figures" and kind_of(p))
+
+
+MAIN_FILE = {"run": "trace.csv", "mc": "trials.csv", "sweep": "sweep.csv"}
+
+
+def plot_one(d, kind, out, fmt, x, written):
+    try:
+        if kind == "run":
+            plot_run(d, out, fmt, written)
+        elif kind == "mc":
+            plot_mc(d, out, fmt, written)
+        else:
+            plot_sweep(d, out, fmt, written, x=x)
+    except KeyError as e:  # a column the figures need, past the first check
+        raise not_ibvs_csv(d / MAIN_FILE[kind], f"no column {e.args[0]}") from None
+
+
+def failure(where, e):
+    """(message, whether the input is at fault) for an exception raised drawing `where`."""
+    if isinstance(e, NotIbvsFile):
+        return str(e), True  # it names the file
+    if isinstance(e, OSError):
+        return os_error_text(e), False
+    return f"{where}: {e}", False
+
+
+def plot_dir(d, out, fmt, x, written, failures):
+    """Draws d, a result or a batch of them; failures gets (message, input at fault) pairs."""
     kind = kind_of(d)
-    if kind == "run":
-        plot_run(d, out, fmt, written)
-    elif kind == "mc":
-        plot_mc(d, out, fmt, written)
-    elif kind == "sweep":
-        plot_sweep(d, out, fmt, written, x=x)
-    else:
-        subs = sorted(p for p in d.iterdir() if p.is_dir() and p.name != "figures" and kind_of(p))
-        if not subs:
-            if top:
-                raise NotAResult(f"{d} holds no ibvs result (trace.csv, trials.csv or sweep.csv), "
-                                 "nor subfolders that do (a batch)")
-            return None
-        for s in subs:
-            try:
-                plot_dir(s, out / s.name, fmt, x, written, failures, top=False)
-            except NotAResult:
-                raise
-            except Exception as e:  # noqa: BLE001 - one bad subfolder does not stop the batch
-                failures.append(f"{s}: {e}")
-        return "batch"
-    return kind
+    if kind:
+        plot_one(d, kind, out, fmt, x, written)
+        return kind
+    for s in batch_members(d):
+        try:
+            plot_one(s, kind_of(s), out / s.name, fmt, x, written)
+        except NotAResult:
+            raise
+        except Exception as e:  # noqa: BLE001 - one bad subfolder does not stop the batch
+            failures.append(failure(s, e))
+    return "batch"
+
+
+def prepare_out(out):
+    """Creates the figures folder; a message when it cannot be (exit 2: nothing was drawn), else None."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        return f"cannot put the figures in {out}: it is a file, not a folder (choose another with --out)"
+    except NotADirectoryError:
+        return f"cannot create the figures folder {out}: a part of that path is a file, not a folder"
+    except OSError as e:
+        return f"cannot create the figures folder {out}: {e.strerror or e}"
+    return None
 
 
 def main():
@@ -694,27 +779,62 @@ def main():
     p.add_argument("--x", help="sweep axis on the x axis (default: the first numeric axis)")
     a = p.parse_args()
     if not a.dir.is_dir():
-        sys.stderr.write(f"{PROG}: {a.dir}: no such folder (expected a result folder of ibvs run, mc, sweep or batch)\n")
+        what = "a file, not a folder" if a.dir.exists() else "no such folder"
+        say(f"{PROG}: {a.dir}: {what} (expected a result folder of ibvs run, mc, sweep or batch)")
+        return 2
+    try:
+        drawable = kind_of(a.dir) or batch_members(a.dir)
+    except OSError as e:
+        say(f"{PROG}: cannot read {os_error_text(e)}")
+        return 2
+    if not drawable:
+        say(f"{PROG}: {a.dir} holds no ibvs result (no trace.csv, trials.csv or sweep.csv, "
+            "nor subfolders with one: a batch)")
         return 2
     out = a.out if a.out is not None else a.dir / "figures"
+    existed = out.is_dir()
+    problem = prepare_out(out)
+    if problem:
+        say(f"{PROG}: {problem}")
+        return 2
+    def drew_nothing():  # leave no empty folder behind
+        if not existed:
+            try:
+                out.rmdir()
+            except OSError:
+                pass
+        return 2
+
     apply_style()
     written, failures = [], []
     try:
         plot_dir(a.dir, out, a.format, a.x, written, failures)
     except NotAResult as e:
-        sys.stderr.write(f"{PROG}: {e}\n")
-        return 2
-    except Exception as e:  # noqa: BLE001 - reported with the folder, exit 1
-        failures.append(f"{a.dir}: {e}")
+        say(f"{PROG}: {e}")
+        return drew_nothing()
+    except Exception as e:  # noqa: BLE001 - reported with the folder
+        failures.append(failure(a.dir, e))
+    stdout_failed = False
     try:
         for f in written:
             print(f, flush=True)
     except BrokenPipeError:  # `ibvs plot DIR | head`: the figures are written all the same
-        sys.stdout = None
-    for f in failures:
-        sys.stderr.write(f"{PROG}: {f}\n")
-    return 1 if failures else 0
+        silence(sys.stdout)
+    except OSError as e:  # a full disk, a closed stdout: the list is lost, exit 1
+        silence(sys.stdout)
+        say(f"{PROG}: cannot write to standard output: {e.strerror or e}")
+        stdout_failed = True
+    for text, _ in failures:
+        say(f"{PROG}: {text}")
+    if not written and failures and all(bad for _, bad in failures):
+        return drew_nothing()  # the input is not ibvs's
+    return 1 if failures or stdout_failed else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        status = main()
+    except Exception as e:  # noqa: BLE001 - a message, not a traceback
+        say(f"{PROG}: {e}")
+        status = 1
+    sys.exit(status)

@@ -10,7 +10,7 @@ cd "$here"
 jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(build-essential cmake pkg-config libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-          catch2 libpcg-cpp-dev libbenchmark-dev python3 python3-jsonschema python3-matplotlib
+          catch2 libpcg-cpp-dev nettle-dev libbenchmark-dev python3 python3-jsonschema python3-matplotlib
           gnuplot-nox clang libclang-rt-14-dev libomp-dev tmux openmpi-bin libopenmpi-dev)
 missing=()
 for p in "${packages[@]}"; do

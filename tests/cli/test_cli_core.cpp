@@ -2,6 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "support/cli.hpp"
 
@@ -119,4 +122,68 @@ TEST_CASE("run: overrides given with --set change the trace", "[cli]") {
   REQUIRE(rows.size() > 2);
   CHECK(rows[1][19] == "0.75");  // zhat_0
   CHECK(rows[1][20].empty());    // zstd_0: the estimator has none
+}
+
+TEST_CASE("command-line mistakes say what was wrong, exit 2", "[cli]") {
+  struct Case {
+    std::string args;
+    std::vector<std::string> says;
+  };
+  // CLI11 alone said "A subcommand is required", "dir is required" and
+  // "--format: At Most 1 required but received 2" for these.
+  const std::vector<Case> cases = {
+      {"frobnicate", {"ibvs: unknown subcommand 'frobnicate'; expected one of: run, validate, ", "ibvs --help"}},
+      {"rn " + kTutorial, {"unknown subcommand 'rn' (did you mean 'run'?)"}},
+      {"--versio", {"ibvs: unknown option '--versio' (did you mean '--version'?)", "ibvs --help"}},
+      {"show -x", {"ibvs show: unknown option '-x'\n", "ibvs show --help"}},
+      {"run " + kTutorial + " --fource", {"ibvs run: unknown option '--fource' (did you mean '--force'?)"}},
+      {"show a b", {"ibvs show: unexpected argument 'b'"}},
+      {"plot . --format png --format pdf", {"ibvs plot: --format takes one value, found 2 ('png', 'pdf')"}},
+      {"keys --tsv --schema", {"ibvs keys: --tsv and --schema cannot be given together"}},
+      {"validate", {"ibvs validate: CONFIG is missing"}},
+      {"", {"ibvs: expected a subcommand, one of: run, validate, "}},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_ibvs(c.args);
+    INFO("ibvs " << c.args << "\n" << r.out);
+    CHECK(r.status == 2);
+    for (const auto& s : c.says) CHECK_THAT(r.out, Catch::Contains(s));
+    CHECK_THAT(r.out, !Catch::Contains("A subcommand is required") && !Catch::Contains("At Most") &&
+                          !Catch::Contains(" is required"));
+  }
+  // The unknown option comes first: it is why DIR seems to be missing.
+  CHECK_THAT(run_ibvs("show -x").out, Catch::StartsWith("ibvs show: unknown option '-x'"));
+}
+
+TEST_CASE("show of a study: NEES in words, and a stopped run counts the trials that finished", "[cli]") {
+  TempDir dir;
+  const std::string mc = ibvs::test::source_path("configs/mc/four-points-mc.json");
+  REQUIRE(run_ibvs("mc " + q(mc) + " --trials 3 -q --set estimator.type=ekf --out " + q(dir / "mc")).status == 0);
+  auto r = run_ibvs("show " + q(dir / "mc"));
+  INFO(r.out);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Catch::Contains("NEES") && Catch::Contains("estimated depth sigma") && !Catch::Contains("zstd"));
+
+  // The same rows as a run stopped before any trial had its verdict: every status
+  // (and reason) "interrupted", summary.json partial. No manifest.json: it would
+  // vouch for the rows as the run wrote them, and refuse these.
+  auto rows = ibvs::test::parse_csv(ibvs::test::read_file(dir / "mc" / "trials.csv"));
+  REQUIRE(rows.size() == 4);
+  std::string text;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (k > 0) rows[k][2] = rows[k].back() = "interrupted";
+    for (std::size_t j = 0; j < rows[k].size(); ++j) text += (j ? "," : "") + rows[k][j];
+    text += "\n";
+  }
+  fs::create_directories(dir / "stopped");
+  std::ofstream(dir / "stopped" / "trials.csv", std::ios::binary) << text;
+  std::string summary = ibvs::test::read_file(dir / "mc" / "summary.json");
+  const auto at = summary.find("\"partial\": false");
+  REQUIRE(at != std::string::npos);
+  summary.replace(at, 16, "\"partial\": true");
+  std::ofstream(dir / "stopped" / "summary.json", std::ios::binary) << summary;
+  r = run_ibvs("show " + q(dir / "stopped"));
+  INFO(r.out);
+  CHECK_THAT(r.out, Catch::Contains("interrupted: 0 of 3 trials finished") && Catch::Contains("interrupted 3") &&
+                        !Catch::Contains("3 of 3 trials"));
 }

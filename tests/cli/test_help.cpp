@@ -278,9 +278,11 @@ TEST_CASE("every subcommand has --help with examples", "[help]") {
     CHECK(r.status == 0);
     const bool examples = r.out.find("Examples:") != std::string::npos && r.out.find("  ibvs " + s) != std::string::npos;
     CHECK(examples);
+    // No bound nobody types (the largest trial index, 2^63 - 2) in place of "non-negative".
+    CHECK_THAT(r.out, !Catch::Contains("9223372036854775806"));
     // Every shipped config an example names exists.
     for (std::size_t p = r.out.find("configs/"); p != std::string::npos; p = r.out.find("configs/", p + 1)) {
-      const std::string path = r.out.substr(p, r.out.find_first_of(" \n'\"", p) - p);
+      const std::string path = r.out.substr(p, r.out.find_first_of(" \n'\";,)", p) - p);  // prose punctuation ends it
       INFO(path);
       CHECK(std::filesystem::exists(ibvs::test::source_path(path)));
     }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "support/cli.hpp"
+#include "support/refusal.hpp"
 #include "support/small_mc.hpp"
 
 using namespace ibvs::test;
@@ -23,25 +24,6 @@ const char* kGood = R"({"name": "h",
   "control": {"gain": 0.5, "dt": 0.04, "max_iterations": 2000, "tolerance": 0.01},
   "estimator": {"type": "true"}
 })";
-
-/// "line L, column C" of the first occurrence of needle (counted here).
-std::string where(const std::string& text, const std::string& needle) {
-  const std::size_t at = text.find(needle);
-  REQUIRE(at != std::string::npos);
-  const std::size_t start = text.rfind('\n', at);
-  const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-  const std::size_t col = start == std::string::npos ? at + 1 : at - start;
-  return "line " + std::to_string(line) + ", column " + std::to_string(col);
-}
-
-/// What every refusal shares: exit 2, no crash, no exception tags, nothing in out.
-void refused(const RunResult& r, const fs::path& out) {
-  INFO(r.out);
-  CHECK(r.status == 2);
-  CHECK_THAT(r.out, !Catch::Contains("json.exception") && !Catch::Contains("std::") &&
-                        !Catch::Contains("terminate") && !Catch::Contains("what()"));
-  CHECK_FALSE(fs::exists(out));
-}
 
 }  // namespace
 
@@ -65,9 +47,10 @@ TEST_CASE("hostile: a config nested 100000 levels is refused, not a SIGSEGV", "[
 
 TEST_CASE("hostile: an endless device, a directory and a large file as CONFIG", "[cli][hostile]") {
   TempDir d;
+  // A character device is not a regular file: refused from stat, before any byte is read.
   RunResult r = run_ibvs("validate /dev/urandom");
   refused(r, d / "o");
-  CHECK_THAT(r.out, Catch::StartsWith("/dev/urandom: ") && Catch::Contains("larger than the limit of 16777216 bytes"));
+  CHECK_THAT(r.out, Catch::StartsWith("/dev/urandom: is a character device, not a regular file; expected a JSON file"));
   r = run_ibvs("validate " + q(d.path()));
   refused(r, d / "o");
   CHECK_THAT(r.out, Catch::Contains("is a directory; expected a JSON file") && !Catch::Contains("malformed"));

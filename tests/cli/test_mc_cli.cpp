@@ -192,7 +192,9 @@ TEST_CASE("mc: existing results are kept without --force, and bad input exits 2"
   const std::string before = read_file(d / "o/trials.csv");
   const auto again = run_ibvs("mc " + q(cfg) + " -q --trials 5 --out " + q(d / "o"));
   CHECK(again.status == 2);
-  CHECK_THAT(again.out, Catch::Contains("holds the results of an earlier run") && Catch::Contains("pass --force"));
+  // A study's rows are never one --force away in a message: it names a free folder instead.
+  CHECK_THAT(again.out, Catch::Contains("holds the results of an earlier run") &&
+                            Catch::Contains("--out " + (d / "o-2").string()) && !Catch::Contains("--force"));
   CHECK(read_file(d / "o/trials.csv") == before);
   CHECK(run_ibvs("mc " + q(cfg) + " -q --trials 5 --force --out " + q(d / "o")).status == 0);
   CHECK(parse_csv(read_file(d / "o/trials.csv")).size() == 6);
@@ -255,7 +257,7 @@ namespace {
 bool temp_trials_has_rows(const std::filesystem::path& dir) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
-    if (e.path().filename().string().rfind("trials.csv.tmp.", 0) == 0 && e.file_size(ec) > 4000) return true;
+    if (e.path().filename().string().rfind("trials.csv.tmp.", 0) == 0 && e.path().extension() != ".journal" && e.file_size(ec) > 4000) return true;
   return false;
 }
 
@@ -290,7 +292,8 @@ void interrupt_run(int signals) {
     ++traces;
   }
   CHECK(traces == t.size() - 1);
-  CHECK_THAT(read_file(d / "log.txt"), Catch::Contains("interrupted after") && Catch::Contains("--resume"));
+  CHECK_THAT(read_file(d / "log.txt"), Catch::Contains("interrupted: ") && Catch::Contains(" of 100000000 trials finished") &&
+                                           Catch::Contains("--resume"));
 }
 
 }  // namespace

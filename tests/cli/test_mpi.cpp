@@ -1,6 +1,7 @@
 // mpirun -n R ibvs mc|sweep: the same files as one process, driving the real binary.
 // Skipped (with a warning) when the build found no MPI or no mpirun.
 #include "cluster_support.hpp"
+#include "support/killed_run.hpp"
 
 using namespace ibvs::test;
 using namespace ibvs::test::cluster;
@@ -74,12 +75,7 @@ TEST_CASE("mpi: resume and shards work under mpirun too, and rank 0's refusals s
   const std::string cfg = d.write("c.json", kSmallMcConfig);
   REQUIRE(run_ibvs("mc " + cfg + " --threads 2 -q --out " + q(d / "ref")).status == 0);
   // A run killed after 7 rows (its manifest and temporary file), resumed on 2 ranks.
-  std::filesystem::create_directories(d / "o");
-  std::filesystem::copy_file(d / "ref" / "manifest.json", d / "o" / "manifest.json");
-  const std::string text = read_file(d / "ref" / "trials.csv");
-  std::size_t at = 0;
-  for (int i = 0; i < 8; ++i) at = text.find('\n', at + 1);
-  d.write("o/trials.csv.tmp.1", text.substr(0, at + 9));
+  fake_killed_run(d / "ref", d / "o", 7, std::string::npos, "trials.csv.tmp.1");
   RunResult r = run_shell_closed(mpirun(2) + "mc " + cfg + " --threads 1 -q --resume " + q(d / "o"));
   INFO(r.out);
   REQUIRE(r.status == 0);

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cluster_support.hpp"
+#include "support/killed_run.hpp"
 #include "support/process.hpp"
 
 using namespace ibvs::test;
@@ -18,23 +19,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-/// The first `rows` data rows of a trials.csv, then `extra` bytes of the next (a killed writer's file).
-std::string cut_rows(const std::string& text, std::size_t rows, std::size_t extra) {
-  std::size_t at = text.find('\n');
-  for (std::size_t i = 0; i < rows; ++i) at = text.find('\n', at + 1);
-  return text.substr(0, at + 1 + extra);
-}
-
-/// The folder a run killed after `rows` rows leaves: the manifest it wrote
-/// when it started (no rows recorded yet) and its temporary rows file.
-void fake_killed_run(const fs::path& ref, const fs::path& dir, std::size_t rows) {
-  fs::create_directories(dir);
-  json m = json::parse(read_file(ref / "manifest.json"));
-  m["rows"] = nullptr;
-  std::ofstream(dir / "manifest.json", std::ios::binary) << m.dump(2) << "\n";
-  std::ofstream(dir / "trials.csv.tmp.99999", std::ios::binary) << cut_rows(read_file(ref / "trials.csv"), rows, 17);
-}
 
 /// The command a message asks to run: the first line that starts with two
 /// spaces and this binary (every hint is printed so).
@@ -50,7 +34,7 @@ std::string hint_command(const std::string& out) {
 std::size_t temp_rows(const fs::path& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().filename().string().rfind("trials.csv.tmp.", 0) == 0) {
+    if (e.path().filename().string().rfind("trials.csv.tmp.", 0) == 0 && e.path().extension() != ".journal") {
       const std::string t = read_file(e.path());
       const auto lines = static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
       return lines > 0 ? lines - 1 : 0;
@@ -127,7 +111,8 @@ TEST_CASE("folder: a rerun into a killed run's folder keeps its rows and names t
     const RunResult r = run_ibvs("mc " + q(cfg) + " --threads 2 -q --out " + q(d / "o") + extra);
     INFO(r.out);
     CHECK(r.status == 2);
-    CHECK_THAT(r.out, Catch::Contains("9 finished rows of an unfinished run") && Catch::Contains("--force"));
+    CHECK_THAT(r.out, Catch::Contains("9 finished rows of an unfinished run") && Catch::Contains("--out") &&
+                          !Catch::Contains("--force"));
     CHECK(read_file(d / "o" / "trials.csv.tmp.99999") == rows);
   }
   const RunResult refused = run_ibvs("mc " + q(cfg) + " -q --out " + q(d / "o"));

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "cluster_support.hpp"
+#include "support/killed_run.hpp"
 #include "support/process.hpp"
 
 using namespace ibvs::test;
@@ -12,32 +13,11 @@ using nlohmann::json;
 
 namespace {
 
-/// The first `rows` data rows of a trials.csv, then `extra` bytes of the next (a killed writer's file).
-std::string cut_rows(const std::string& text, std::size_t rows, std::size_t extra) {
-  std::size_t at = text.find('\n');
-  for (std::size_t i = 0; i < rows; ++i) at = text.find('\n', at + 1);
-  return text.substr(0, at + 1 + extra);
-}
-
-/// ref's manifest as the run wrote it when it started: no rows recorded yet.
-void copy_start_manifest(const std::filesystem::path& ref, const std::filesystem::path& dir) {
-  json m = json::parse(read_file(ref / "manifest.json"));
-  m["rows"] = nullptr;
-  std::ofstream(dir / "manifest.json", std::ios::binary) << m.dump(2) << "\n";
-}
-
-/// The folder a run killed after `rows` rows leaves: its manifest and a temporary trials file.
-void fake_killed_run(const std::filesystem::path& ref, const std::filesystem::path& dir, std::size_t rows) {
-  std::filesystem::create_directories(dir);
-  copy_start_manifest(ref, dir);
-  std::ofstream(dir / "trials.csv.tmp.99999", std::ios::binary) << cut_rows(read_file(ref / "trials.csv"), rows, 17);
-}
-
 /// Whole data rows in the temporary trials file of a running mc (0 when none yet).
 std::size_t temp_rows(const std::filesystem::path& dir) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
-    if (e.path().filename().string().rfind("trials.csv.tmp.", 0) == 0) {
+    if (e.path().filename().string().rfind("trials.csv.tmp.", 0) == 0 && e.path().extension() != ".journal") {
       const std::string t = read_file(e.path());
       const auto lines = static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
       return lines > 0 ? lines - 1 : 0;
@@ -110,8 +90,9 @@ TEST_CASE("resume: an interrupted sweep (Ctrl-C leaves trials.csv and a partial 
   REQUIRE(run_ibvs(args + " --out " + q(d / "ref")).status == 0);
   const auto dir = d / "o";
   std::filesystem::create_directories(dir);
-  copy_start_manifest(d / "ref", dir);
-  d.write("o/trials.csv", cut_rows(read_file(d / "ref" / "trials.csv"), 9, 0));  // whole rows only
+  const std::string rows = cut_rows(read_file(d / "ref" / "trials.csv"), 9, 0);  // whole rows only
+  d.write("o/trials.csv", rows);
+  write_manifest_json(dir, with_rows(d / "ref", rows, 9, false));
   const RunResult r = run_ibvs(args + " --resume " + q(dir));
   INFO(r.out);
   REQUIRE(r.status == 0);
@@ -152,6 +133,7 @@ TEST_CASE("resume: a failed shard is finished in place and then merges", "[resum
   const std::string text = read_file(d / "s1" / "trials.csv");
   std::filesystem::remove(d / "s1" / "trials.csv");
   d.write("s1/trials.csv.tmp.4242", cut_rows(text, 4, 30));
+  d.write("s1/trials.csv.tmp.4242.journal", journal_of(cut_rows(text, 4, 30)));
   RunResult r = run_ibvs("mc " + cfg + " --shard 0/2 --resume " + q(d / "s1"));  // not the shard it holds
   CHECK(r.status == 2);
   CHECK_THAT(r.out, Catch::Contains("holds shard 1/2"));
@@ -177,8 +159,8 @@ TEST_CASE("resume: rows with status interrupted (a second Ctrl-C) are run again"
     text.replace(status, end - status, "interrupted");
   }
   std::filesystem::create_directories(d / "o");
-  copy_start_manifest(d / "ref", d / "o");
   d.write("o/trials.csv", text);
+  write_manifest_json(d / "o", with_rows(d / "ref", text, 24, false));
   const RunResult r = run_ibvs("mc " + cfg + " --threads 2 --resume " + q(d / "o"));
   INFO(r.out);
   REQUIRE(r.status == 0);

@@ -3,6 +3,7 @@
 #include <set>
 
 #include "cluster_support.hpp"
+#include "support/killed_run.hpp"
 
 using namespace ibvs::test;
 using namespace ibvs::test::cluster;
@@ -111,7 +112,7 @@ TEST_CASE("shard: merge refuses mixed configs, missing, duplicated and unfinishe
   REQUIRE(sum.status == 0);
   json m2 = json::parse(read_file(d / "a2" / "manifest.json"));
   m2["rows"] = {{"file", "trials.csv"}, {"count", 1}, {"sha256", sum.out.substr(0, 64)}, {"complete", false}};
-  d.write("a2/manifest.json", m2.dump(2));
+  d.write("a2/manifest.json", sealed(m2).dump(2));
   r = merge(q(d / "a0") + " " + q(d / "a1") + " " + q(d / "a2"));
   CHECK(r.status == 2);
   CHECK_THAT(r.out, Catch::Contains("holds 1 of its 2 trials") && Catch::Contains(" mc --resume "));

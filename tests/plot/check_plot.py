@@ -6,8 +6,9 @@
 Makes a run (ekf: a depth band and an extra column), an mc (20 trials), a sweep
 and a batch with the real binary, runs `ibvs plot` on each and checks the files
 it writes: the set of names per kind, PNG magic and size, the list it prints,
---format svg and --out; its exit codes (not a folder, no result, a broken trace,
-python3 or matplotlib missing); then the gnuplot scripts' exit codes.
+--format svg and --out; its exit codes and messages (not a folder, no result,
+a broken or binary CSV, a figures folder that cannot be made, a full stdout or
+stderr, python3 or matplotlib missing); then the gnuplot scripts' exit codes.
 Exits 77 (ctest SKIP_RETURN_CODE) when matplotlib is missing.
 """
 import json
@@ -177,9 +178,11 @@ def run_tests(tmp):
     broken.mkdir()
     (broken / "trace.csv").write_text("iteration,time\n0,0\n")
     r = ibvs("plot", broken)
-    check(r.returncode == 1 and "not an ibvs trace" in r.stderr, f"plot on a broken trace: exit 1 ({r.returncode})")
+    check(r.returncode == 2 and f"{broken / 'trace.csv'} is not an ibvs CSV file" in r.stderr
+          and "no column error_norm" in r.stderr, f"plot on a trace without ibvs's columns: exit 2 naming it ({r.returncode})")
     r = ibvs("plot", run, "--format", "gif")
     check(r.returncode == 2, f"plot --format gif: exit 2 ({r.returncode})")
+    check_hostile(tmp, run)
 
     # python3 or matplotlib missing: exit 2 naming the Debian package.
     r = ibvs("plot", run, env={"IBVS_PYTHON": str(tmp / "no-python3")})
@@ -192,6 +195,61 @@ def run_tests(tmp):
 
     check_geometry(tmp, tutorial)
     check_gnuplot(tmp, mc, sweep)
+
+
+def no_python_words(text):
+    """A message of ours, not Python's: no codec, errno or traceback text."""
+    return not any(w in text for w in ("codec", "[Errno", "Traceback", "Error:"))
+
+
+def check_hostile(tmp, run):
+    """Files that are not ibvs's, figure folders that cannot be made, streams that refuse (issue 23)."""
+    garbage = bytes((i * 151 + 7) % 256 for i in range(4096))  # binary, not UTF-8
+    for name, kind in (("trace.csv", "run"), ("trials.csv", "mc"), ("sweep.csv", "sweep")):
+        d = tmp / f"binary-{kind}"
+        d.mkdir()
+        (d / name).write_bytes(garbage)
+        r = ibvs("plot", d)
+        check(r.returncode == 2 and f"{d / name} is not an ibvs CSV file" in r.stderr and no_python_words(r.stderr),
+              f"plot on a binary {name}: exit 2 naming the file ({r.returncode}: {r.stderr.strip()})")
+        check(not (d / "figures").exists(), f"plot on a binary {name} leaves no figures folder")
+    # A batch of one good run and one binary trace: the run is drawn, the other named, exit 1.
+    batch = tmp / "batch-with-garbage"
+    shutil.copytree(run, batch / "good", ignore=shutil.ignore_patterns("figures"))
+    shutil.copytree(tmp / "binary-run", batch / "bad")
+    r = ibvs("plot", batch)
+    check(r.returncode == 1 and str(batch / "bad" / "trace.csv") in r.stderr and no_python_words(r.stderr)
+          and (batch / "figures" / "good" / "error.png").is_file(),
+          f"plot on a batch with a binary trace: the rest drawn, exit 1 ({r.returncode}: {r.stderr.strip()})")
+    # A batch whose every member is not ibvs's drew nothing: exit 2.
+    only_bad = tmp / "batch-only-garbage"
+    shutil.copytree(tmp / "binary-run", only_bad / "bad")
+    r = ibvs("plot", only_bad)
+    check(r.returncode == 2 and no_python_words(r.stderr), f"plot on a batch of binary files: exit 2 ({r.returncode})")
+
+    # Figures that cannot go where asked: exit 2 with the folder named, nothing drawn.
+    blocked = tmp / "figures-is-a-file"
+    shutil.copytree(run, blocked, ignore=shutil.ignore_patterns("figures"))
+    (blocked / "figures").write_text("not a folder\n")
+    r = ibvs("plot", blocked)
+    check(r.returncode == 2 and f"{blocked / 'figures'}: it is a file" in r.stderr and no_python_words(r.stderr),
+          f"plot when DIR/figures is a file: exit 2 ({r.returncode}: {r.stderr.strip()})")
+    r = ibvs("plot", run, "--out", run / "trace.csv" / "figs")
+    check(r.returncode == 2 and "is a file, not a folder" in r.stderr and no_python_words(r.stderr),
+          f"plot --out under a file: exit 2 ({r.returncode}: {r.stderr.strip()})")
+
+    # The list of files to a full stdout: the figures are drawn, exit 1 saying so; a full
+    # or closed stderr changes no status.
+    full = tmp / "stdout-full"
+    sh = lambda cmd: subprocess.run(["sh", "-c", cmd], capture_output=True, text=True, timeout=300)  # noqa: E731
+    r = sh(f"{IBVS} plot {run} --out {full} >/dev/full")
+    check(r.returncode == 1 and "ibvs plot: cannot write to standard output: No space left on device" in r.stderr
+          and (full / "error.png").is_file(), f"plot >/dev/full: exit 1 ({r.returncode}: {r.stderr.strip()})")
+    for redirect in ("2>/dev/full", "2>&-"):
+        r = sh(f"{IBVS} plot {tmp / 'binary-run'} {redirect}")
+        check(r.returncode == 2, f"plot on a binary trace {redirect}: still exit 2 ({r.returncode})")
+        r = sh(f"{IBVS} plot {run} --out {tmp / 'stderr-gone'} {redirect} >/dev/null")
+        check(r.returncode == 0, f"plot {redirect}: still exit 0 ({r.returncode})")
 
 
 def check_geometry(tmp, tutorial):

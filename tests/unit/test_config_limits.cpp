@@ -123,10 +123,10 @@ TEST_CASE("read_json: a directory, a missing file, an endless device, a large fi
   CHECK_THAT(refused((dir / "missing.json").string()).what(), Catch::Contains("no such file"));
   std::filesystem::create_symlink(dir / "gone.json", dir / "link.json");
   CHECK_THAT(refused((dir / "link.json").string()).what(), Catch::Contains("symbolic link"));
-  // /dev/zero never ends: read at most limit + 1 bytes, then refuse.
+  // /dev/zero never ends: a device is no config file, refused before it is read.
   const JsonError z = refused("/dev/zero");
-  CHECK(z.fault() == JsonFault::too_large);
-  CHECK_THAT(z.what(), Catch::StartsWith("/dev/zero: ") && Catch::Contains("16 MiB"));
+  CHECK(z.fault() == JsonFault::not_a_file);
+  CHECK_THAT(z.what(), Catch::StartsWith("/dev/zero: is a character device, not a regular file; expected a JSON file"));
   const std::string large = dir.write("large.json", std::string(kMaxJsonBytes + 10, ' ') + "{}");
   CHECK_THAT(refused(large).what(), Catch::Contains(std::to_string(kMaxJsonBytes + 12) + " bytes"));
 }

@@ -178,11 +178,11 @@ SweepParams read_sweep(const json* j, config::Diagnostics& d) {
     if (!a.has("key")) continue;
     if (axis.key.empty() || axis.key.front() == '.' || axis.key.back() == '.' ||
         axis.key.find("..") != std::string::npos) {
-      d.error(path + "/key", fmt::format("expected a key path such as \"noise.pixel_sigma\", found \"{}\"", axis.key));
+      d.error(path + "/key", fmt::format("expected a key path such as \"noise.pixel_sigma\", found \"{}\"", config::clip(axis.key)));
     } else if (axis.key == "sweep" || axis.key.rfind("sweep.", 0) == 0) {
       d.error(path + "/key", "a sweep cannot vary its own /sweep block");
     } else if (!seen.insert(axis.key).second) {
-      d.error(path + "/key", fmt::format("\"{}\" is varied twice", axis.key));
+      d.error(path + "/key", fmt::format("\"{}\" is varied twice", config::clip(axis.key)));
     }
     if (!axis.values.empty()) {
       cells *= axis.values.size();

@@ -22,6 +22,24 @@ ConfigError::ConfigError(std::string file, std::vector<Diagnostic> items)
       file_(std::move(file)),
       items_(std::move(items)) {}
 
+std::string clip(std::string_view text, std::size_t max) {
+  std::string out;
+  std::size_t i = 0;
+  for (; i < text.size() && out.size() < max; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7f) out += fmt::format("\\x{:02x}", c);
+    else out += static_cast<char>(c);
+  }
+  if (i == text.size()) return out;
+  // Stopped inside a UTF-8 sequence: drop its first bytes too.
+  auto continuation = [](char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; };
+  if (continuation(text[i])) {
+    while (!out.empty() && continuation(out.back())) out.pop_back();
+    if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0) out.pop_back();
+  }
+  return out + "…";
+}
+
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -41,6 +59,9 @@ std::string nearest(std::string_view word, const std::vector<std::string>& candi
   std::string best;
   std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const auto& c : candidates) {
+    // The distance is at least the difference in length: a key of megabytes costs nothing.
+    const std::size_t gap = word.size() > c.size() ? word.size() - c.size() : c.size() - word.size();
+    if (gap >= best_d) continue;
     const std::size_t d = edit_distance(word, c);
     if (d < best_d) best_d = d, best = c;
   }
@@ -170,7 +191,7 @@ std::string ObjectReader::string(std::string_view key) {
   if (!k.choices.empty() && std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) {
     const std::string near = nearest(s, k.choices);
     diag_.error(path_of(k.name),
-                fmt::format("expected {}, found \"{}\"{}", describe_type(k), s,
+                fmt::format("expected {}, found \"{}\"{}", describe_type(k), clip(s),
                             near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
     return fallback;
   }

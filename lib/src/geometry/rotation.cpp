@@ -32,7 +32,14 @@ Vec3 to_rpy(const Mat3& R) {
 }
 
 Mat3 from_quaternion(const Vec4& wxyz) {
-  const Eigen::Quaterniond q(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+  // The squared norm of [1e308, 1e308, 0, 0] overflows to inf, which makes
+  // every component 0 and the rotation the identity (and 1e-200 underflows to
+  // 0): then divide by the largest |component| first, which puts the norm in
+  // [1, 2]. Only then, so that every other input keeps its exact arithmetic.
+  const double n2 = wxyz.squaredNorm();
+  const double scale = wxyz.cwiseAbs().maxCoeff();
+  const Vec4 u = (std::isfinite(n2) && n2 >= 1e-280) || !(scale > 0) || !std::isfinite(scale) ? wxyz : Vec4(wxyz / scale);
+  const Eigen::Quaterniond q(u[0], u[1], u[2], u[3]);
   return q.normalized().toRotationMatrix();
 }
 

@@ -4,7 +4,9 @@
 #include <cstring>
 #include <system_error>
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace ibvs::io {
@@ -12,23 +14,46 @@ namespace ibvs::io {
 namespace fs = std::filesystem;
 
 AtomicFile::AtomicFile(fs::path path, bool overwrite) : path_(std::move(path)), overwrite_(overwrite) {
-  std::error_code ec;
-  if (!overwrite_ && fs::exists(fs::symlink_status(path_, ec)))
+  const fs::path parent = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+  try {
+    dir_ = Dir::open(parent);
+  } catch (const OutputError& e) {
+    throw WriteError(e.what());
+  }
+  name_ = path_.filename().string();
+  create(overwrite);
+}
+
+AtomicFile::AtomicFile(const Dir& dir, const std::string& name, bool overwrite)
+    : dir_(dir), name_(name), path_(dir / name), overwrite_(overwrite) {
+  create(overwrite);
+}
+
+void AtomicFile::create(bool overwrite) {
+  if (!overwrite && !entry_type(dir_, name_).empty())
     throw OutputError(fmt::format("{} exists; pass --force to overwrite it", path_.string()));
   // Never over a temporary that is there already: it may be the rows of a killed run with our pid.
+  // O_EXCL also refuses a symbolic link planted under the temporary's name.
+  int fd = -1;
   for (int n = 0; n < 1000; ++n) {
-    tmp_ = path_;
-    tmp_ += n == 0 ? fmt::format(".tmp.{}", ::getpid()) : fmt::format(".tmp.{}.{}", ::getpid(), n);
-    f_ = std::fopen(tmp_.c_str(), "wbx");
-    if (f_ || errno != EEXIST) break;
+    tmp_name_ = name_ + (n == 0 ? fmt::format(".tmp.{}", ::getpid()) : fmt::format(".tmp.{}.{}", ::getpid(), n));
+    fd = ::openat(dir_.fd(), tmp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd >= 0 || errno != EEXIST) break;
   }
-  if (!f_) throw WriteError(fmt::format("cannot write {}: {}", tmp_.string(), std::strerror(errno)));
+  tmp_ = dir_ / tmp_name_;
+  if (fd < 0) throw WriteError(fmt::format("cannot write {}: {}", tmp_.string(), std::strerror(errno)));
+  f_ = ::fdopen(fd, "wb");
+  if (!f_) {
+    const int err = errno;
+    ::close(fd);
+    ::unlinkat(dir_.fd(), tmp_name_.c_str(), 0);
+    throw WriteError(fmt::format("cannot write {}: {}", tmp_.string(), std::strerror(err)));
+  }
   std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
 }
 
 void AtomicFile::discard() {
-  std::error_code ec;
-  if (!keep_ || written_ <= prefix_) fs::remove(tmp_, ec);
+  if (!keep_ || written_ <= prefix_) ::unlinkat(dir_.fd(), tmp_name_.c_str(), 0);
 }
 
 AtomicFile::~AtomicFile() {
@@ -50,6 +75,12 @@ void AtomicFile::flush() {
     throw WriteError(fmt::format("cannot write {}: {}", tmp_.string(), std::strerror(errno)));
 }
 
+void AtomicFile::sync() {
+  if (!f_) throw WriteError(fmt::format("cannot write {}: already closed", tmp_.string()));
+  if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0)
+    throw WriteError(fmt::format("cannot write {}: {}", tmp_.string(), std::strerror(errno)));
+}
+
 void AtomicFile::commit() {
   const auto fail = [&](int err) {
     if (f_) std::fclose(f_);
@@ -57,17 +88,20 @@ void AtomicFile::commit() {
     discard();
     return WriteError(fmt::format("cannot write {}: {}", tmp_.string(), std::strerror(err)));
   };
+  if (!f_) throw WriteError(fmt::format("cannot write {}: already closed", tmp_.string()));
   if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0) throw fail(errno);
   const int closed = std::fclose(f_);
   f_ = nullptr;
   if (closed != 0) throw fail(errno);
-  std::error_code ec;
-  if (!overwrite_ && fs::exists(fs::symlink_status(path_, ec)))  // appeared while we ran (not through ibvs: the folder is locked)
+  if (!overwrite_ && !entry_type(dir_, name_).empty())  // appeared while we ran (not through ibvs: the folder is locked)
     throw WriteError(fmt::format("{} appeared while running; the result is left in {}", path_.string(), tmp_.string()));
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+  if (::renameat(dir_.fd(), tmp_name_.c_str(), dir_.fd(), name_.c_str()) != 0) {
     const int err = errno;
     discard();
-    throw WriteError(fmt::format("cannot rename {} to {}: {}", tmp_.string(), path_.string(), std::strerror(err)));
+    const std::string what = entry_type(dir_, name_);
+    throw WriteError(what == "folder" ? fmt::format("cannot write {}: a folder is in the way", path_.string())
+                                      : fmt::format("cannot rename {} to {}: {}", tmp_.string(), path_.string(),
+                                                    std::strerror(err)));
   }
   committed_ = true;
 }

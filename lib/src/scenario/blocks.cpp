@@ -6,6 +6,19 @@
 namespace ibvs::config {
 
 namespace {
+
+KeyTable points_file_keys() {
+  static const std::vector<KeySpec> k = {
+      {"file", Kind::string, "",
+       "A file of X Y Z lines in metres (commas or blanks, # comments, a header line allowed), relative to the "
+       "config's folder; the points are copied into the resolved config."},
+  };
+  return k;
+}
+
+}  // namespace
+
+namespace {
 constexpr double kDeg = M_PI / 180.0;
 }  // namespace
 
@@ -16,7 +29,7 @@ const Fields<Config>& top_fields() {
   static const F f{
       F::text("name", &Config::name, "\"ibvs\"", "Experiment name, copied into summaries."),
       F::other("camera", Kind::object, "", "Pinhole intrinsics and image size (see /camera)."),
-      F::other("points", Kind::array, "", "Object-frame points [[X, Y, Z], ...] in metres, at least 3; or a generator {\"generator\": \"grid\" | \"cloud\", ...} (see /points)."),
+      F::other("points", Kind::array, "", "Object-frame points [[X, Y, Z], ...] in metres, at least 3; or {\"file\": \"pts.csv\"}, a file of X Y Z lines (commas or blanks, # comments, a header line allowed; relative to the config's folder); or a generator {\"generator\": \"grid\" | \"cloud\", ...} (see /points)."),
       F::other("initial_pose", Kind::object, "", "cMo at the start (see /initial_pose)."),
       F::other("desired_pose", Kind::object, "", "cMo at the goal; the desired image is taken there."),
       F::other("control", Kind::object, "{}", "Control law, step and stopping rules (see /control)."),
@@ -148,6 +161,7 @@ std::span<const Block> core_blocks() {
       {"/monte_carlo", "Monte Carlo perturbations, drawn per trial", experiment::monte_carlo_keys()},
       {"/points (grid)", "Point generator: planar grid", experiment::grid_keys()},
       {"/points (cloud)", "Point generator: random cloud in a box", experiment::cloud_keys()},
+      {"/points (file)", "Points read from a file", points_file_keys()},
       {"/sweep", "Sweep grid", experiment::sweep_keys()},
       {"/sweep/vary/N", "One sweep axis", experiment::sweep_axis_keys()},
   };

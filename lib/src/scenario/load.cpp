@@ -1,4 +1,7 @@
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -9,6 +12,7 @@
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/config/reader.hpp"
 #include "ibvs/geometry/rotation.hpp"
+#include "ibvs/config/json_text.hpp"
 
 namespace ibvs::config {
 
@@ -38,6 +42,74 @@ SE3 read_pose(const json* j, const std::string& path, Diagnostics& d) {
   }
   r.check_unknown();
   return {R, t};
+}
+
+/// /points as {"file": "pts.csv"}: three numbers X Y Z a line, separated by
+/// commas, semicolons or blanks; '#' starts a comment; a first line that is
+/// not numbers is a header. The file is relative to the config's folder.
+Points3 read_points_file(const json& j, const std::string& config_file, Diagnostics& d) {
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "file")
+      d.error("/points/" + clip(it.key()), fmt::format("unknown key (expected only \"file\" beside it, or /points as an array "
+                                                        "or a generator)"));
+  const json& f = j.at("file");
+  if (!f.is_string() || f.get<std::string>().empty()) {
+    d.error("/points/file", fmt::format("expected the name of a file of points, found {}", show(f)));
+    return Points3(3, 0);
+  }
+  const std::filesystem::path given = f.get<std::string>();
+  const std::filesystem::path path =
+      given.is_absolute() ? given : std::filesystem::path(config_file).parent_path() / given;
+  const std::string shown = path.string();
+  std::vector<Vec3> pts;
+  std::string text;
+  try {
+    text = read_text_file(shown, "a file of points");
+  } catch (const ConfigError& e) {
+    for (const auto& item : e.items()) d.error("/points/file", fmt::format("{}: {}", shown, item.message));
+    return Points3(3, 0);
+  }
+  {
+    std::istringstream in(text);
+    std::string line;
+    bool first = true;
+    for (std::size_t n = 1; std::getline(in, line); ++n) {
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+      for (char& ch : line)
+        if (ch == ',' || ch == ';' || ch == '\t' || ch == '\r') ch = ' ';
+      std::istringstream ss(line);
+      std::vector<std::string> words;
+      for (std::string w; ss >> w;) words.push_back(w);
+      if (words.empty()) continue;
+      double v[3] = {0, 0, 0};
+      bool numbers = words.size() == 3;
+      for (std::size_t i = 0; numbers && i < 3; ++i) {
+        const char* s = words[i].c_str();
+        char* end = nullptr;
+        v[i] = std::strtod(s, &end);
+        numbers = end && *end == '\0' && std::isfinite(v[i]);
+      }
+      if (!numbers) {
+        const bool header = first && std::none_of(words.begin(), words.end(), [](const std::string& w) {
+          char* end = nullptr;
+          (void)std::strtod(w.c_str(), &end);
+          return end && *end == '\0';
+        });
+        first = false;
+        if (header) continue;
+        d.error("/points/file", fmt::format("{}: line {}: expected three finite numbers X Y Z (metres), found '{}'", shown, n,
+                                            clip(line, 60)));
+        if (d.items().size() > 20) return Points3(3, 0);
+        continue;
+      }
+      first = false;
+      pts.emplace_back(v[0], v[1], v[2]);
+    }
+  }
+  if (pts.size() < 3) d.error("/points/file", fmt::format("{}: expected at least 3 points, found {}", shown, pts.size()));
+  Points3 P(3, static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = pts[i];
+  return P;
 }
 
 Points3 read_points(const json* j, Diagnostics& d) {
@@ -98,7 +170,6 @@ Config parse(const json& j, const std::string& file) {
   Diagnostics d;
   Config c;
   c.file = file;
-  c.resolved = j;
   if (!j.is_object()) throw ConfigError(file, {{"", fmt::format("expected a JSON object, found {}", show(j))}});
 
   ObjectReader top(&j, "", top_fields().table(), d);
@@ -112,7 +183,11 @@ Config parse(const json& j, const std::string& file) {
     d.error("/camera", "missing required key (expected an object)");
   }
   if (!top.has("points")) d.error("/points", "missing required key (expected an array of [X, Y, Z] points)");
-  if (const json* pj = top.raw("points"); pj && pj->is_object())
+  bool from_file = false;
+  if (const json* pj = top.raw("points"); pj && pj->is_object() && pj->contains("file") && !pj->contains("generator")) {
+    c.points = read_points_file(*pj, file, d);
+    from_file = true;
+  } else if (pj && pj->is_object())
     c.points = experiment::read_point_generator(*pj, c.seed, c.point_generator, d);
   else
     c.points = read_points(top.raw("points"), d);
@@ -202,7 +277,7 @@ Config parse(const json& j, const std::string& file) {
         for (const auto& n : names) known += (known.empty() ? "" : ", ") + ("\"" + n + "\"");
         const std::string near = nearest(c.estimator_type, names);
         d.error("/estimator/type",
-                fmt::format("unknown estimator \"{}\"{}; expected one of {}", c.estimator_type,
+                fmt::format("unknown estimator \"{}\"{}; expected one of {}", clip(c.estimator_type),
                             near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known));
       }
     }
@@ -222,6 +297,12 @@ Config parse(const json& j, const std::string& file) {
     check_visible(c, c.cdMo, "/desired_pose", d);
   }
   if (!d.empty()) throw ConfigError(file, d.items());
+  c.resolved = j;  // copied only once valid: a hostile file may hold millions of values
+  if (from_file) {  // the points themselves: a resumed or merged run needs no file beside its manifest
+    json pts = json::array();
+    for (Eigen::Index i = 0; i < c.points.cols(); ++i) pts.push_back({c.points(0, i), c.points(1, i), c.points(2, i)});
+    c.resolved["points"] = std::move(pts);
+  }
   return c;
 }
 

@@ -61,14 +61,14 @@ void apply_override(nlohmann::json& j, std::string_view assignment, const std::s
     if (node->is_array()) {
       if (seg.size() > 9 ||
           !std::all_of(seg.begin(), seg.end(), [](unsigned char c) { return std::isdigit(c); }))
-        fail(fmt::format("\"{}\" indexes an array: expected a number", seg));
+        fail(fmt::format("\"{}\" indexes an array: expected a number", config::clip(seg)));
       const std::size_t i = std::stoul(seg);
       if (i >= node->size()) fail(fmt::format("index {} is past the end of an array of {}", i, node->size()));
       node = &(*node)[i];
     } else if (node->is_object()) {
       node = &(*node)[seg];
     } else {
-      fail(fmt::format("cannot set \"{}\" inside a {}", seg, node->type_name()));
+      fail(fmt::format("cannot set \"{}\" inside a {}", config::clip(seg), node->type_name()));
     }
     if (last) break;
     start = dot + 1;

@@ -98,6 +98,12 @@ ojson object_of(const std::string& path, KeyTable keys, const std::string& help)
 ojson points_schema(const KeySpec& k) {
   ojson alts = ojson::array();
   alts.push_back({{"type", "array"}, {"minItems", 3}, {"items", {{"$ref", "#/$defs/vec3"}}}});
+  {
+    const Block& b = block_at("/points (file)");
+    ojson o = object_of("/points", b.keys, b.help);
+    o["properties"]["file"]["minLength"] = 1;
+    alts.push_back(o);
+  }
   for (const char* gen : {"grid", "cloud"}) {
     const Block& b = block_at(fmt::format("/points ({})", gen));
     ojson o = object_of("/points", b.keys, b.help);

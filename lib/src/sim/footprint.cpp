@@ -4,6 +4,8 @@
 #include <limits>
 
 #include <fmt/format.h>
+
+#include "ibvs/platform/threads.hpp"
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -108,7 +110,7 @@ Estimate estimate(std::span<const Config* const> cells, const RunPlan& plan) {
     }
   }
   if (cells.size() > 1 && plan.traces) e.trace_detail += fmt::format(" in the first of {} cells", cells.size());
-  const int requested = plan.threads > 0 ? plan.threads : omp_get_max_threads();
+  const int requested = platform::thread_count(plan.threads);
   e.threads = static_cast<int>(std::clamp<std::uint64_t>(e.trials, 1, static_cast<std::uint64_t>(std::max(requested, 1))));
   e.memory_bytes = sat_add(sat_mul(static_cast<std::uint64_t>(e.threads), widest), stats);
   e.memory_detail = fmt::format("{} thread{} x {} workspace ({}){}", e.threads, e.threads == 1 ? "" : "s",

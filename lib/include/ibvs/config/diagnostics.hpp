@@ -1,8 +1,10 @@
 #pragma once
 // Config problems collected with their JSON key path, so that `ibvs validate`
 // can report all of them at once.
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ibvs::config {
@@ -23,6 +25,12 @@ class Diagnostics {
  private:
   std::vector<Diagnostic> items_;
 };
+
+/// User text (a key, a value) as messages echo it: control characters as \xNN
+/// (a key may hold an escape sequence for the terminal) and at most about
+/// `max` bytes, cut at a character boundary and ended by "…" (a key may be
+/// megabytes long).
+std::string clip(std::string_view text, std::size_t max = 80);
 
 /// Thrown when a config cannot be used; what() holds one "file: path: message" line per problem.
 class ConfigError : public std::runtime_error {

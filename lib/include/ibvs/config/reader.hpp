@@ -42,7 +42,8 @@ class ObjectReader {
   const json* raw(std::string_view key) const;
   bool has(std::string_view key) const { return raw(key) != nullptr; }
 
-  std::string path_of(std::string_view key) const { return path_ + "/" + std::string(key); }
+  /// The key path of key (clipped: an unknown key may be of any length).
+  std::string path_of(std::string_view key) const { return path_ + "/" + clip(key); }
   const std::string& path() const { return path_; }
   Diagnostics& diag() { return diag_; }
   /// Reports keys that are not in the table, with the nearest known one.

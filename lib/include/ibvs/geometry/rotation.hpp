@@ -15,7 +15,8 @@ Mat3 from_rpy(const Vec3& rpy);
 /// Backward stable: from_rpy(to_rpy(R)) reproduces R to a few ulp, even next to the lock.
 Vec3 to_rpy(const Mat3& R);
 
-/// q = (w, x, y, z); must be non-zero, is normalized here.
+/// q = (w, x, y, z); must be non-zero and finite, is normalized here (without
+/// overflow: any finite magnitude up to the largest double gives its rotation).
 Mat3 from_quaternion(const Vec4& wxyz);
 /// Unit quaternion with w >= 0.
 Vec4 to_quaternion(const Mat3& R);

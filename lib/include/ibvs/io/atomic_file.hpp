@@ -11,6 +11,8 @@
 #include <string>
 #include <string_view>
 
+#include "ibvs/io/dir.hpp"
+
 namespace ibvs::io {
 
 /// An output problem found before anything ran (an existing result, a folder
@@ -33,6 +35,9 @@ class AtomicFile {
   /// Throws OutputError when `path` exists and !overwrite, WriteError when the
   /// temporary file cannot be created.
   AtomicFile(std::filesystem::path path, bool overwrite);
+  /// The file `name` in `dir`: the temporary is made and renamed relative to
+  /// the folder's descriptor, never through a symbolic link.
+  AtomicFile(const Dir& dir, const std::string& name, bool overwrite);
   /// Without commit(): removes the temporary file, unless keep_on_failure()
   /// was called and more than its prefix was written (rows a resume can use).
   ~AtomicFile();
@@ -43,6 +48,8 @@ class AtomicFile {
   void write(std::string_view s);
   /// Pushes what was written to the OS (the temporary file stays readable); throws WriteError.
   void flush();
+  /// Flushes and syncs the temporary file (its bytes are then on disk); throws WriteError.
+  void sync();
   /// Flushes, syncs, closes and renames the temporary file to the final path;
   /// throws WriteError (the temporary is then removed unless kept, see above).
   void commit();
@@ -54,7 +61,10 @@ class AtomicFile {
   const std::filesystem::path& temp_path() const { return tmp_; }
 
  private:
+  void create(bool overwrite);
   void discard();
+  Dir dir_;
+  std::string name_, tmp_name_;
   std::filesystem::path path_, tmp_;
   std::FILE* f_ = nullptr;
   bool overwrite_;

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "ibvs/platform/threads.hpp"
+
 #ifdef IBVS_WITH_MPI
 #include <chrono>
 #include <condition_variable>
@@ -243,7 +245,7 @@ experiment::Engine Session::coordinator(std::string config_hash) {
     const int R = size;
     const std::uint64_t n = jobs.size();
     std::vector<std::uint64_t> threads(static_cast<std::size_t>(R), 1);
-    threads[0] = static_cast<std::uint64_t>(eo.threads > 0 ? eo.threads : omp_get_max_threads());
+    threads[0] = static_cast<std::uint64_t>(platform::thread_count(eo.threads));
     std::string mismatch;
     for (int got = 1; got < R; ++got) {
       MPI_Status s;
@@ -432,7 +434,7 @@ int Session::serve(const std::vector<const Config*>& cells, const experiment::En
 int Session::serve_loop(const std::vector<const Config*>& cells, const experiment::EngineOptions& eo,
                         const std::string& config_hash) {
   Packer hello;
-  hello.put(static_cast<std::int32_t>(eo.threads > 0 ? eo.threads : omp_get_max_threads()));
+  hello.put(static_cast<std::int32_t>(platform::thread_count(eo.threads)));
   hello.put(config_hash);
   MPI_Send(hello.buf.data(), static_cast<int>(hello.buf.size()), MPI_BYTE, 0, kHello, MPI_COMM_WORLD);
   while (true) {

@@ -14,27 +14,36 @@ namespace ibvs::experiment {
 
 namespace fs = std::filesystem;
 
-TrialsReader::TrialsReader(fs::path path, bool sweep) : path_(std::move(path)), in_(path_, std::ios::binary), sweep_(sweep) {
-  if (!in_) throw io::OutputError(fmt::format("cannot read {}", path_.string()));
+TrialsReader::TrialsReader(fs::path path, bool sweep) : path_(std::move(path)), in_(path_), sweep_(sweep) {
+  if (path_.filename() != "trials.csv") {
+    journal_ = JournalReader::open(path_);
+    if (!journal_)
+      throw io::OutputError(fmt::format(
+          "{}: no journal ({}) vouches for its rows, so ibvs cannot tell which of them it computed; move the file away "
+          "(its trials are then run again)",
+          path_.string(), journal_name(path_.filename().string())));
+  }
   std::string head;
   const std::string want = io::trials_header(sweep);
   if (!record(head) || head + "\n" != want)
     throw io::OutputError(fmt::format("{}: line 1: expected the trials.csv header{} ({}...), found '{}'", path_.string(),
                                       sweep ? " of a sweep" : " of mc", want.substr(0, 20), head.substr(0, 60)));
+  digest_.update(want);
 }
 
 bool TrialsReader::record(std::string& text) {
   text.clear();
-  std::string part;
-  bool quoted = false;
+  bool quoted = false, terminated = false;
   while (true) {
-    if (!std::getline(in_, part)) {
+    if (!in_.line(part_, terminated, io::kMaxRecordBytes)) {
       partial_ = partial_ || !text.empty();
       return false;
     }
-    const bool terminated = !in_.eof();
-    text += part;
-    for (char c : part) quoted = c == '"' ? !quoted : quoted;
+    if (text.size() + part_.size() > io::kMaxRecordBytes)
+      throw io::OutputError(fmt::format("{}: line {}: a record longer than {} bytes: not a file ibvs wrote",
+                                        path_.string(), next_line_, io::kMaxRecordBytes));
+    text += part_;
+    for (char c : part_) quoted = c == '"' ? !quoted : quoted;
     ++next_line_;
     if (!terminated) {  // the writer was killed mid-row
       partial_ = true;
@@ -47,8 +56,22 @@ bool TrialsReader::record(std::string& text) {
 
 bool TrialsReader::next(TrialRow& row) {
   const std::uint64_t at = next_line_;
+  if (journal_ && rows_ >= journal_->rows()) {  // past what the journal vouches for: count, do not read
+    while (record(text_)) ++unvouched_;
+    return false;
+  }
   if (!record(text_)) return false;
   line_ = at;
+  if (journal_) {
+    digest_.update(text_);
+    digest_.update("\n");
+    if (journal_digest(digest_) != journal_->after(rows_))
+      throw io::OutputError(fmt::format(
+          "{}: line {}: the row is not what the run wrote (its digest differs from the one {} recorded after it): the "
+          "row was edited, or a row before it; refusing to pass it on: '{}'",
+          path_.string(), at, journal_->path().filename().string(), text_.substr(0, 80)));
+  }
+  ++rows_;
   io::split_record(text_, fields_);
   const std::size_t want = io::trials_columns(sweep_).size();
   if (!io::parse_trial_row(fields_, sweep_, row))
@@ -95,6 +118,7 @@ ExistingRows::ExistingRows(const Plan& plan, std::vector<fs::path> files, bool s
     }
     per_file_.push_back(rows);
     if (in.dropped_partial()) ++dropped_;
+    unvouched_ += in.unvouched();
   }
 }
 
@@ -176,16 +200,20 @@ ShardRunResult run_shard(const std::vector<const Config*>& cells, bool sweep, co
                          const ShardRunOptions& o, const Engine& engine) {
   ResultFolder& folder = *o.folder;
   folder.set_kind(m.kind);
-  write_manifest(folder.dir(), m);
+  Manifest started = m;
+  started.traces = o.traces;
+  write_committed(folder, [&] { write_manifest(folder.dir(), started); }, 0);
   ShardRunOptions so = o;
   so.out = folder.dir();
+  so.before_commit = [&](const RunTally& t) {
+    Manifest done = started;
+    done.rows = RowsRecord{t.done, t.rows_sha256, !t.partial};
+    write_manifest(folder.dir(), done);
+  };
   ShardRunResult res;
   res.cells.resize(cells.size());
   res.total = plan.size();
   stream_rows(engine, cells, plan.jobs(), so, sweep, res);
-  Manifest done = m;
-  done.rows = RowsRecord{res.done, res.rows_sha256, !res.partial};
-  write_committed(folder, [&] { write_manifest(folder.dir(), done); }, res.done);
   return res;
 }
 

@@ -15,6 +15,7 @@
 #include "ibvs/experiment/planning/draw.hpp"
 #include "ibvs/io/atomic_file.hpp"
 #include "ibvs/io/trace_writer.hpp"
+#include "ibvs/platform/threads.hpp"
 
 namespace ibvs::experiment {
 
@@ -143,7 +144,7 @@ TrialRow run_one(const Config& c, TrialWorker& w, std::uint64_t k, TraceSink* tr
 EngineResult run_jobs(std::span<const Config* const> cells, const JobList& jobs, const EngineOptions& o,
                       const std::function<void(std::size_t, const TrialRow&)>& on_row) {
   const std::size_t n = jobs.size();
-  int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
+  int threads = platform::thread_count(o.threads);
   threads = static_cast<int>(std::clamp<std::size_t>(n, 1, static_cast<std::size_t>(std::max(threads, 1))));
   const std::size_t window = o.window ? o.window : 256 * static_cast<std::size_t>(threads);
 
@@ -179,13 +180,30 @@ EngineResult run_jobs(std::span<const Config* const> cells, const JobList& jobs,
         if (!w) w = std::make_unique<TrialWorker>(*cells[job.cell]);
         std::optional<io::AtomicFile> file;
         std::optional<io::TraceCsvWriter> writer;
-        if (o.trace_path) {
-          file.emplace(o.trace_path(job), o.overwrite_traces);
+        if (o.trace_name) {
+          file.emplace(o.trace_dir, o.trace_name(job), o.overwrite_traces);
           writer.emplace(*file, w->ws);
         }
         row = run_one(*cells[job.cell], *w, job.trial, writer ? &*writer : nullptr, o.hard_stop);
         if (file) file->commit();
-      } catch (const std::exception& e) {  // the workspace or the trace file
+      } catch (const io::WriteError&) {  // a trace that cannot be written stops the run: its rows so far are kept
+        std::lock_guard lock(m);
+        if (!failure) failure = std::current_exception();
+        abort.store(true);
+        room.notify_all();
+        continue;
+      } catch (const io::OutputError&) {  // a trace's name taken by something not of this run
+        const std::string name = o.trace_name(job);
+        const std::string what = io::entry_type(o.trace_dir, name);
+        std::lock_guard lock(m);
+        if (!failure)
+          failure = std::make_exception_ptr(io::WriteError(fmt::format(
+              "cannot write {}: a {} that is not of this run is in the way of trial {}'s trace; move it away",
+              (o.trace_dir / name).string(), what.empty() ? "file" : what, job.trial)));
+        abort.store(true);
+        room.notify_all();
+        continue;
+      } catch (const std::exception& e) {  // the workspace
         row = TrialRow{};
         row.trial = job.trial;
         row.seed = cells[job.cell]->seed;

@@ -20,8 +20,8 @@ using json = nlohmann::json;
 std::string describe_cell(const std::vector<SweepAxis>& axes, const std::vector<json>& values) {
   std::string s;
   for (std::size_t a = 0; a < axes.size() && a < values.size(); ++a)
-    s += fmt::format("{}{}={}", a ? ", " : "", axes[a].key,
-                     values[a].is_string() ? values[a].get<std::string>() : values[a].dump());
+    s += fmt::format("{}{}={}", a ? ", " : "", config::clip(axes[a].key),
+                     config::clip(values[a].is_string() ? values[a].get<std::string>() : values[a].dump()));
   return s;
 }
 
@@ -90,10 +90,15 @@ StudyResult run_cells(const std::vector<const Config*>& cfgs, StudyOptions o, Re
   folder.set_kind(m.kind);
   o.folder = &folder;
   o.out = folder.dir();
-  write_manifest(folder.dir(), m);  // says which config the rows belong to even when the run is killed
+  m.traces = o.traces;
+  // Says which config the rows belong to even when the run is killed.
+  write_committed(folder, [&] { write_manifest(folder.dir(), m); }, 0);
+  o.before_commit = [&](const RunTally& t) {
+    Manifest done = m;
+    done.rows = RowsRecord{t.done, t.rows_sha256, !t.partial};
+    write_manifest(folder.dir(), done);
+  };
   res.written.push_back(stream_rows(o.engine ? o.engine : Engine(&run_jobs), cfgs, jobs, o, m.kind == "sweep", res));
-  m.rows = RowsRecord{res.done, res.rows_sha256, !res.partial};
-  write_committed(folder, [&] { write_manifest(folder.dir(), m); }, res.done);
   return res;
 }
 

@@ -6,8 +6,10 @@
 #include <fmt/format.h>
 
 #include "ibvs/config/diagnostics.hpp"
+#include "ibvs/experiment/records/result_folder.hpp"
 #include "ibvs/experiment/records/summary.hpp"
 #include "ibvs/io/atomic_file.hpp"
+#include "ibvs/io/dir.hpp"
 #include "ibvs/io/sha256.hpp"
 
 namespace ibvs::experiment {
@@ -30,9 +32,19 @@ Manifest make_manifest(const Config& base, const std::vector<const Config*>& cel
   return m;
 }
 
+namespace {
+
+/// The digest that seals a manifest: of its JSON without the seal itself.
+std::string seal_of(json j) {
+  j.erase("manifest_sha256");
+  return io::sha256_hex(j.dump());
+}
+
+}  // namespace
+
 json to_json(const Manifest& m) {
   const Plan plan(m.trials_per_cell, m.shard);
-  return {{"format", kFormat},
+  json j = {{"format", kFormat},
           {"kind", m.kind},
           {"config", m.config_file},
           {"config_hash", m.config_hash},
@@ -44,15 +56,18 @@ json to_json(const Manifest& m) {
           {"trials_per_cell", m.trials_per_cell},
           {"trials", plan.trial_ranges()},
           {"resolved_config", m.resolved},
+          {"traces", m.traces},
           {"rows", m.rows ? json{{"file", "trials.csv"},
                                  {"count", m.rows->count},
                                  {"sha256", m.rows->sha256},
                                  {"complete", m.rows->complete}}
                           : json(nullptr)}};
+  j["manifest_sha256"] = seal_of(j);
+  return j;
 }
 
 void write_manifest(const fs::path& dir, const Manifest& m) {
-  io::AtomicFile f(dir / kManifestName, true);
+  io::AtomicFile f(io::Dir::open(dir), kManifestName, true);
   f.write(to_json(m).dump(2));
   f.write("\n");
   f.commit();
@@ -60,8 +75,9 @@ void write_manifest(const fs::path& dir, const Manifest& m) {
 
 Manifest read_manifest(const fs::path& dir) {
   const fs::path p = dir / kManifestName;
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw io::OutputError(fmt::format("{}: cannot read it (is {} an mc or sweep output folder?)", p.string(), dir.string()));
+  if (io::entry_type(p).empty())
+    throw io::OutputError(fmt::format("{}: cannot read it (is {} an mc or sweep output folder?)", p.string(), dir.string()));
+  { io::InputFile check(p); }  // a regular file, not a link, a FIFO or a device
   json j;
   try {
     j = config::read_json(p.string());  // the limits of every user JSON (config/json_text.hpp)
@@ -82,6 +98,7 @@ Manifest read_manifest(const fs::path& dir) {
     m.trials_per_cell = j.at("trials_per_cell").get<std::vector<std::uint64_t>>();
     m.shard.index = j.at("shard").at("index").get<std::uint64_t>();
     m.shard.count = j.at("shard").at("count").get<std::uint64_t>();
+    m.traces = j.value("traces", false);
     if (j.contains("rows") && !j["rows"].is_null())
       m.rows = RowsRecord{j["rows"].at("count").get<std::uint64_t>(), j["rows"].at("sha256").get<std::string>(),
                           j["rows"].at("complete").get<bool>()};
@@ -98,15 +115,32 @@ Manifest read_manifest(const fs::path& dir) {
                           m.config_hash, io::config_hash(m.resolved)));
   if (j.contains("config_sha256") && j["config_sha256"] != io::sha256_hex(m.resolved.dump()))
     throw bad("/resolved_config does not match /config_sha256: the manifest was edited");
+  // Every field the plan determines must be what the plan gives, and the seal must match the rest.
+  const Plan plan(m.trials_per_cell, m.shard);
+  const std::pair<const char*, json> derived[] = {{"jobs_total", plan.total()},
+                                                  {"jobs_in_shard", plan.size()},
+                                                  {"trials", plan.trial_ranges()},
+                                                  {"partition", kPartitionRule}};
+  for (const auto& [key, want] : derived)
+    if (!j.contains(key) || j[key] != want)
+      throw bad(fmt::format("/{}: {} does not match the plan of /trials_per_cell and /shard ({}): the manifest was "
+                            "edited",
+                            key, j.contains(key) ? j[key].dump().substr(0, 60) : "absent", want.dump().substr(0, 60)));
+  if (!j.contains("manifest_sha256") || !j["manifest_sha256"].is_string())
+    throw bad("/manifest_sha256: absent; the manifest was written by an older ibvs or edited, so nothing in it can be "
+              "trusted; run the study again");
+  if (j["manifest_sha256"].get<std::string>() != seal_of(j))
+    throw bad("the manifest does not match its /manifest_sha256: a field was edited after the run (a row count, "
+              "/rows/complete, a shard range); refusing it");
   return m;
 }
 
 std::string file_sha256(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw io::OutputError(fmt::format("cannot read {}", file.string()));
+  io::InputFile in(file);
   io::Sha256 h;
   char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) h.update({buf, static_cast<std::size_t>(in.gcount())});
+  std::size_t n;
+  while ((n = in.read(buf, sizeof buf)) > 0) h.update({buf, n});
   return h.hex();
 }
 
@@ -119,9 +153,9 @@ void verify_rows(const fs::path& dir, const Manifest& m, bool require) {
                                         dir.string(), kManifestName));
     return;
   }
-  if (!fs::exists(trials)) return;  // said by the caller (e.g. merge: "has no trials.csv")
+  if (io::entry_type(trials).empty()) return;  // said by the caller (e.g. merge: "has no trials.csv")
   const std::string got = file_sha256(trials);
-  if (got != m.rows->sha256)
+  if (got != m.rows->sha256 || count_rows(trials) != m.rows->count)
     throw io::OutputError(fmt::format("{}: its SHA-256 is {}, but {} records {} for the {} rows the run wrote: the "
                                       "file was changed after the run (a row edited, added or removed); refusing it",
                                       trials.string(), got, kManifestName, m.rows->sha256, m.rows->count));
@@ -157,9 +191,8 @@ std::optional<std::string> first_difference(const json& a, const json& b, const 
 }
 
 std::optional<std::string> folder_config_hash(const fs::path& dir) {
-  if (fs::exists(dir / kManifestName)) return read_manifest(dir).config_hash;
-  std::ifstream in(dir / "summary.json", std::ios::binary);
-  if (!in) return std::nullopt;
+  if (!io::entry_type(dir / kManifestName).empty()) return read_manifest(dir).config_hash;
+  if (io::entry_type(dir / "summary.json") != "file") return std::nullopt;
   json j;
   try {
     j = config::read_json((dir / "summary.json").string());

@@ -10,10 +10,12 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ibvs/experiment/engines/engine.hpp"
+#include "ibvs/experiment/records/journal.hpp"
 #include "ibvs/experiment/records/manifest.hpp"
 #include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/experiment/engines/stream.hpp"
@@ -24,22 +26,32 @@ namespace ibvs::experiment {
 /// Reads trials.csv one whole row at a time. A row is whole when it ends in
 /// '\n' outside quotes; an unterminated last row (the writer was killed) is
 /// dropped. Every row must read back to exactly its own text, so a row passed
-/// on is written again byte for byte.
+/// on is written again byte for byte. The rows of a killed run
+/// (trials.csv.tmp.PID) are read only as far as their journal vouches for
+/// them (records/journal.hpp): an edited row is refused, naming it, and the
+/// rows after the journal's last entry are left for the resume to run again.
 class TrialsReader {
  public:
-  /// Throws io::OutputError when the file cannot be read or its header is not
-  /// trials.csv's (with the cell column when sweep).
+  /// Throws io::OutputError when the file cannot be read (or is not a regular
+  /// file), its header is not trials.csv's (with the cell column when sweep),
+  /// or it is a killed run's rows file without a journal.
   TrialsReader(std::filesystem::path path, bool sweep);
   /// The next whole row into `row`; false at the end of the whole rows.
   bool next(TrialRow& row);
   const std::filesystem::path& path() const { return path_; }
   std::uint64_t line() const { return line_; }   // of the row last returned (header: 1)
   bool dropped_partial() const { return partial_; }
+  /// Whole rows past the journal's last entry (not read: run again).
+  std::uint64_t unvouched() const { return unvouched_; }
 
  private:
   bool record(std::string& text);
   std::filesystem::path path_;
-  std::ifstream in_;
+  io::InputFile in_;
+  std::optional<JournalReader> journal_;
+  io::Sha256 digest_;
+  std::uint64_t rows_ = 0, unvouched_ = 0;
+  std::string part_;
   bool sweep_, partial_ = false;
   std::uint64_t line_ = 1, next_line_ = 1;  // the header is line 1
   std::string text_;
@@ -58,6 +70,8 @@ class ExistingRows {
   std::uint64_t present() const { return present_; }
   std::uint64_t missing() const { return plan_.size() - present_; }
   std::uint64_t dropped_partial() const { return dropped_; }
+  /// Rows of killed runs past their journal's last entry (run again).
+  std::uint64_t unvouched() const { return unvouched_; }
   bool has(std::uint64_t local) const { return have_[local]; }
   /// Whole rows found in each file (in the order given).
   const std::vector<std::uint64_t>& rows_per_file() const { return per_file_; }
@@ -80,7 +94,7 @@ class ExistingRows {
   bool sweep_;
   std::vector<bool> have_;
   std::vector<std::uint64_t> per_file_;
-  std::uint64_t present_ = 0, dropped_ = 0, emitted_to_ = 0;
+  std::uint64_t present_ = 0, dropped_ = 0, unvouched_ = 0, emitted_to_ = 0;
   std::vector<Cursor> cursors_;
 };
 

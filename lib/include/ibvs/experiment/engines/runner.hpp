@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ibvs/experiment/planning/jobs.hpp"
+#include "ibvs/io/dir.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/experiment/records/trial_row.hpp"
 #include "ibvs/sim/trial.hpp"
@@ -112,7 +113,8 @@ struct EngineOptions {
   int threads = 0;                               // 0: OpenMP's default (OMP_NUM_THREADS or the cores)
   const std::atomic<bool>* stop = nullptr;       // set: start no new job, let running ones finish
   const std::atomic<bool>* hard_stop = nullptr;  // set: interrupt running trials too
-  std::function<std::filesystem::path(const Job&)> trace_path;  // empty: no traces
+  io::Dir trace_dir;                                           // where traces go (DIR/traces)
+  std::function<std::string(const Job&)> trace_name;          // empty: no traces
   bool overwrite_traces = false;
   std::size_t window = 0;  // most rows held out of order (0: 256 per thread)
 };

@@ -15,6 +15,8 @@
 
 namespace ibvs::experiment {
 
+struct RunTally;
+
 struct RunOptions {
   std::filesystem::path out;
   /// The folder out names, taken (locked and claimed) by the caller: see result_folder.hpp.
@@ -26,6 +28,13 @@ struct RunOptions {
   const std::atomic<bool>* hard_stop = nullptr;
   /// Called after each row is written (in output order): done, total, successes.
   std::function<void(std::uint64_t, std::uint64_t, std::uint64_t)> progress;
+  /// Called with the tally (rows_sha256 set) once every row is on disk and
+  /// before trials.csv takes its final name: the manifest records the digest
+  /// first, so a committed trials.csv always has one. Throws io::WriteError.
+  std::function<void(const RunTally&)> before_commit;
+  /// Resuming: traces of planned trials that are there already are replaced
+  /// (a killed run's trace of a trial whose row it never wrote).
+  bool resuming = false;
 };
 
 /// What the rows of a run add up to.
@@ -41,12 +50,15 @@ struct RunTally {
 };
 
 /// Runs `jobs` with `engine` into o.folder's trials.csv: the header, then each
-/// row as it comes into a temporary file (flushed about once a second, so a
-/// killed run leaves its rows; never deleted on failure once it holds a row),
-/// tallied into res (cells sized and total set by the caller); then commits
-/// the file and sets partial, wall_s, threads and rows_sha256. A write that
-/// fails throws io::WriteError saying how many rows are kept where, and the
-/// command that finishes the run. Returns the path written.
+/// row as it comes into a temporary file, tallied into res (cells sized and
+/// total set by the caller). About once a second the rows are synced and the
+/// journal (records/journal.hpp) records the digest after each of them, so a
+/// killed run leaves rows a resume can trust; the rows file is never deleted
+/// on failure once it holds a row. At the end sets partial, wall_s, threads
+/// and rows_sha256, calls o.before_commit and commits the file. A write that
+/// fails (a row, a trace, the journal) throws io::WriteError saying how many
+/// rows are kept where, and the command that finishes the run. Returns the
+/// path written.
 std::filesystem::path stream_rows(const Engine& engine, std::span<const Config* const> cells, const JobList& jobs,
                                   const RunOptions& o, bool sweep, RunTally& res);
 

@@ -31,6 +31,7 @@ struct Manifest {
   nlohmann::json resolved;  // the resolved config itself, so that merge needs no config file
   std::vector<std::uint64_t> trials_per_cell;
   Shard shard;
+  bool traces = false;  // the run writes traces/ (a resume writes the traces of the trials it runs)
   std::optional<RowsRecord> rows;
 };
 
@@ -41,14 +42,17 @@ Manifest make_manifest(const Config& base, const std::vector<const Config*>& cel
 nlohmann::json to_json(const Manifest& m);
 /// Writes DIR/manifest.json (atomically, replacing an older one).
 void write_manifest(const std::filesystem::path& dir, const Manifest& m);
-/// Reads DIR/manifest.json; throws io::OutputError saying what is wrong with it,
-/// including a resolved_config that does not hash to its config_hash (edited).
+/// Reads DIR/manifest.json; throws io::OutputError saying what is wrong with it:
+/// a field that does not match what the plan gives (jobs_total, trials, ...),
+/// a resolved_config that does not hash to its config_hash, or a manifest
+/// whose manifest_sha256 (of the rest of it) does not match (edited).
 Manifest read_manifest(const std::filesystem::path& dir);
 /// SHA-256 of a file's bytes (hex); throws io::OutputError when it cannot be read.
 std::string file_sha256(const std::filesystem::path& file);
-/// Checks DIR/trials.csv against the digest DIR's manifest records (when it
-/// records one; require: it must); throws io::OutputError naming the file and
-/// both digests when they differ (a row was edited, added or removed).
+/// Checks DIR/trials.csv against the digest and the row count DIR's manifest
+/// records (when it records one; require: it must); throws io::OutputError
+/// naming the file and both digests when they differ (a row was edited, added
+/// or removed).
 void verify_rows(const std::filesystem::path& dir, const Manifest& m, bool require);
 /// The first key (JSON pointer, in key order) where a and b differ, with both
 /// values: "/control/gain: 1.5 in theirs, 1.2 in ours"; nothing when equal.
