@@ -1,5 +1,5 @@
 // One estimator update (predict + measurement update of every point), as the
-// loop calls it: gpf with M particles and 4 points (issue 13's target on the
+// loop calls it: gpf with M particles and 4 points (the target on the
 // dispatched path: <= 5 ns per particle per point at M = 1000, <= 7 at M = 200;
 // IBVS_ISA=generic|avx2 caps the path), beside the ekf and the observer.
 // Counters: ns_per_particle_point, and allocs_per_iter (operator new calls

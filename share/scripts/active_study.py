@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The measurement behind docs/active-estimation.md (issue 12): for each
+"""The measurement behind docs/active-estimation.md: for each
 config, the classic law, the large projection law without the active term and
 with it, and the classic primary with the active term, noise-free and at 0.5 px, over the config's Monte Carlo trials (20
 seeds with a small spread of the start). Prints per case:

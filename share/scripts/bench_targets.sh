@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 13's benchmark targets, measured as docs/performance.md reports them:
+# The benchmark targets, measured as docs/performance.md reports them:
 # every benchmark program of a bench build in ROUNDS interleaved rounds
 # (bench_core, bench_visp_loop if built, bench_estimators, bench_mc), run from
 # a fresh copy of the bin folder (the page placement of a binary file moves the

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The study behind docs/gpf.md (issue 9, item 1): the gpf's update scheme and
+# The study behind docs/gpf.md: the gpf's update scheme and
 # the floor of its process noise, on the RVC scene, the configs/robust/ scenes
 # (a default prior 3-6x or 1/3x off the true depth) and the paper scene.
 #

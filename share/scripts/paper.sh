@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The seed paper's experiment (issue 3): every configs/paper/*.json (and the
+# The seed paper's experiment: every configs/paper/*.json (and the
 # outlier study in configs/paper/outliers/) run once with the given ibvs
 # binary into results/paper/<case>/, then Figures 2 and 3 drawn there.
 #   share/scripts/paper.sh [IBVS]        (default: ibvs on the PATH)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Seeds sweep of the paper experiment (issue 3): runs `ibvs run CONFIG --set
+"""Seeds sweep of the paper experiment: runs `ibvs run CONFIG --set
 seed=S` for every config and seed, and prints, per config, the mean absolute
 depth error (%, mean over points and seeds) at given iterations, the final
 status counts and the steady feature error.

@@ -1,4 +1,4 @@
-// Hostile input through the real binary (issue 10, cases 5, 6 and 10): each is
+// Hostile input through the real binary: each is
 // refused with exit status 2, a message that names the file and what was
 // expected and found, no crash, no library exception text, and nothing written.
 #include <catch2/catch.hpp>

@@ -54,10 +54,11 @@ std::string utf16(const std::string& text, bool little_endian) {
 }  // namespace
 
 TEST_CASE("hostile input: 2 million objects are read in linear time", "[cli][hostile]") {
-  // The parser used to end every object with a scan of the whole enclosing
-  // array: 40k / 80k / 160k objects took 0.4 / 1.6 / 4.2 s, so 2 million would
-  // take about 11 minutes. Linear, it is about 2 s in Release; the bound of
-  // 120 s leaves room for a sanitizer build on a busy machine.
+  // A parser that scans the enclosing array at the end of every object (as
+  // nlohmann's callback parser does) takes 0.4 / 1.6 / 4.2 s for 40k / 80k /
+  // 160k objects, so about 11 minutes for 2 million. Linear, it is about 2 s
+  // in Release; the bound of 120 s leaves room for a sanitizer build on a busy
+  // machine.
   TempDir d;
   constexpr std::size_t n = 2000000;
   const std::string bare = d.write("objects.json", "[" + empty_objects(n) + "]");

@@ -1,4 +1,4 @@
-// Standard streams that are closed or full (issue 23): a message that cannot
+// Standard streams that are closed or full: a message that cannot
 // be written never aborts the program nor changes its exit status, and a
 // product that cannot be written to stdout is exit 1 with "ibvs: cannot write
 // to standard output: <strerror>", for every subcommand alike.

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -355,6 +356,17 @@ TEST_CASE("folder: a full disk keeps every finished row and the printed command 
   for (const auto& e : fs::directory_iterator(out)) CHECK(e.file_size() > 0);  // no empty temporaries
   const std::string cmd = hint_command(r.out);
   REQUIRE(cmd.find("--resume") != std::string::npos);
+  // Resumed in place while the disk is still full: it fails again, keeps the killed run's rows as they
+  // were and says how to finish.
+  std::map<std::string, std::string> kept;
+  for (const auto& e : fs::directory_iterator(out)) kept[e.path().filename().string()] = read_file(e.path());
+  const RunResult still = run_shell_closed(cmd + " --threads 2");
+  INFO(still.out);
+  CHECK(still.status == 1);
+  CHECK_THAT(still.out, Catch::Contains("No space left on device") && Catch::Contains("make room") &&
+                            Catch::Contains("--resume"));
+  for (const auto& [name, text] : kept)
+    if (name.find(".tmp.") != std::string::npos) CHECK(read_file(out / name) == text);
   const RunResult again = run_shell_closed(cmd + " --threads 2 --out " + q(d / "elsewhere"));
   INFO(again.out);
   REQUIRE(again.status == 0);

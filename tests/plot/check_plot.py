@@ -203,7 +203,7 @@ def no_python_words(text):
 
 
 def check_hostile(tmp, run):
-    """Files that are not ibvs's, figure folders that cannot be made, streams that refuse (issue 23)."""
+    """Files that are not ibvs's, figure folders that cannot be made, streams that refuse."""
     garbage = bytes((i * 151 + 7) % 256 for i in range(4096))  # binary, not UTF-8
     for name, kind in (("trace.csv", "run"), ("trials.csv", "mc"), ("sweep.csv", "sweep")):
         d = tmp / f"binary-{kind}"

@@ -1,4 +1,4 @@
-// Hostile JSON input (issue 10, cases 5, 6 and 10): size and nesting limits,
+// Hostile JSON input: size and nesting limits,
 // duplicate keys, numbers beyond a double, non-finite poses, and the reader's
 // own programming errors. Every refusal is a ConfigError that names the file,
 // the key path, and the line and column; none is a library's exception text.

@@ -1,4 +1,4 @@
-// The large projection law and the active-estimation term (issue 12).
+// The large projection law and the active-estimation term.
 // Expected values: the projector's algebraic identities; the error-norm rate
 // taken by moving the real camera a small step and differencing ||e|| (the
 // projection, not the formula); closed forms of the excitation; the fade and

@@ -72,8 +72,8 @@ bool Trial::measure() {
   }
 
   // Fixed order of draws: per point, pixel noise (u, v), then the outlier test.
-  // The noise normals are the ziggurat's (one 64-bit draw each, a quarter of
-  // the polar method's time; since 2026-12-19, docs/performance.md).
+  // The noise normals are the ziggurat's: one 64-bit draw each, a quarter of
+  // the polar method's time (docs/performance.md).
   const NoiseParams& nz = cfg_.noise;
   const bool noisy = nz.pixel_sigma > 0 || nz.outlier_probability > 0;
   if (noisy) {

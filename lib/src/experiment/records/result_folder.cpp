@@ -228,14 +228,10 @@ ResultFolder::ResultFolder(fs::path dir, bool read_only) : dir_(std::move(dir)) 
     // The holder before us removes the file as it ends: make sure we locked the one that is there.
     struct stat b {};
     if (::fstatat(handle_.fd(), kLockName, &b, AT_SYMLINK_NOFOLLOW) == 0 && a.st_ino == b.st_ino && a.st_dev == b.st_dev) {
+      // The pid only tells others who holds the lock: on a full disk it may not be written
+      // (they read "unknown"), and the run goes on to say what it kept and how to finish.
       const std::string pid = fmt::format("{}\n", ::getpid());
-      const bool wrote = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
-      if (!wrote && !read_only) {
-        const int err = errno;
-        ::close(fd);
-        ::unlinkat(handle_.fd(), kLockName, 0);
-        throw io::OutputError(fmt::format("cannot write in {}: {}", dir_.string(), std::strerror(err)));
-      }
+      if (::ftruncate(fd, 0) == 0) (void)!::pwrite(fd, pid.data(), pid.size(), 0);
       fd_ = fd;
     } else {
       ::close(fd);
