@@ -15,7 +15,7 @@
 
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
-#include "ibvs/estimation/ziggurat.hpp"
+#include "ibvs/random/ziggurat.hpp"
 #include "ibvs/random/rng.hpp"
 #include "support/cli.hpp"
 

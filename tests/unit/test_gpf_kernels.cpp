@@ -14,7 +14,7 @@
 #include "../../lib/src/estimation/gpf_kernels.hpp"
 #include "../../lib/src/estimation/point_filter.hpp"
 #include "ibvs/estimation/point_model.hpp"
-#include "ibvs/estimation/ziggurat.hpp"
+#include "ibvs/random/ziggurat.hpp"
 #include "ibvs/random/rng.hpp"
 
 namespace {

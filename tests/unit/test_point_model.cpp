@@ -11,7 +11,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "ibvs/estimation/point_model.hpp"
-#include "ibvs/estimation/ziggurat.hpp"
+#include "ibvs/random/ziggurat.hpp"
 #include "ibvs/geometry/so3.hpp"
 
 using namespace ibvs;

@@ -14,7 +14,7 @@
 
 #include "ibvs/estimation/registry.hpp"
 #include "gpf_kernels.hpp"
-#include "ibvs/estimation/ziggurat.hpp"
+#include "ibvs/random/ziggurat.hpp"
 #include "point_filter.hpp"
 
 namespace ibvs {

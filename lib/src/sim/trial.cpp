@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "ibvs/estimation/ziggurat.hpp"
+#include "ibvs/random/ziggurat.hpp"
 #include "ibvs/features/interaction.hpp"
 
 namespace ibvs {

@@ -1,9 +1,13 @@
 #pragma once
 // Standard normal draws by the ziggurat method (Marsaglia & Tsang 2000,
 // "The Ziggurat Method for Generating Random Variables", 256 layers), from the
-// trial's own Rng: half a 64-bit draw per normal ~99.5% of the time, so the
-// particle filter's sampling stays within its budget. Deterministic for a
-// given Rng state, like everything else drawn in a trial.
+// trial's own Rng: one 64-bit draw per normal ~99% of the time, a quarter of
+// the polar method's cost (Rng::normal, beside it in random/). The in-trial
+// draws take it: pixel and actuation noise, the gpf's depth samples. The
+// gpf's particles have a vectorized stream of their own, dispatched per
+// instruction set with its kernels (estimation/gpf_kernels.cpp,
+// docs/gpf-kernels.md). Deterministic for a given Rng state, like everything
+// else drawn in a trial.
 #include <cmath>
 #include <cstdint>
 

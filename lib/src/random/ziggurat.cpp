@@ -1,4 +1,4 @@
-#include "ibvs/estimation/ziggurat.hpp"
+#include "ibvs/random/ziggurat.hpp"
 
 namespace ibvs::ziggurat {
 
