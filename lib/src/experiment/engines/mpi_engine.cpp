@@ -238,184 +238,253 @@ void Session::end() {
   if (rank_ == 0) state_->stop_workers(size_);  // rank 0 failed before or instead of running its engine
 }
 
-experiment::Engine Session::coordinator(std::string config_hash) {
-  return [st = state_, size = size_, hash = std::move(config_hash)](
-             std::span<const Config* const> cells, const JobList& jobs, const experiment::EngineOptions& eo,
-             const experiment::RowFn& on_row) -> experiment::EngineResult {
-    const int R = size;
-    const std::uint64_t n = jobs.size();
-    std::vector<std::uint64_t> threads(static_cast<std::size_t>(R), 1);
-    threads[0] = static_cast<std::uint64_t>(platform::thread_count(eo.threads));
+namespace {
+
+/// Rank 0 of a run on R ranks: greets the ranks, hands out chunks of
+/// consecutive jobs (sized to about a quarter of a second of each rank's
+/// measured rate, guided so the ranks finish together), runs its own share on
+/// a second thread fed like a remote rank, and passes the rows on in output
+/// order through a bounded window.
+class Coordinator {
+ public:
+  Coordinator(int ranks, std::span<const Config* const> cells, const JobList& jobs, const experiment::EngineOptions& eo,
+              const experiment::RowFn& on_row)
+      : R_(ranks), cells_(cells), jobs_(jobs), eo_(eo), on_row_(on_row), n_(jobs.size()),
+        threads_(static_cast<std::size_t>(ranks), 1), inflight_(static_cast<std::size_t>(ranks), 0),
+        rate_(static_cast<std::size_t>(ranks), 0.0) {}
+
+  /// Every rank's thread count, and the config hash it resolved: a rank of
+  /// another config ends the run before anything is handed out.
+  void greet(const std::string& hash, std::shared_ptr<Session::State> st) {
+    threads_[0] = static_cast<std::uint64_t>(platform::thread_count(eo_.threads));
     std::string mismatch;
-    for (int got = 1; got < R; ++got) {
+    for (int got = 1; got < R_; ++got) {
       MPI_Status s;
       const std::vector<char> b = receive(MPI_ANY_SOURCE, kHello, s);
       Unpacker u{b.data(), b.data() + b.size()};
-      threads[static_cast<std::size_t>(s.MPI_SOURCE)] = std::max<std::int32_t>(1, u.get<std::int32_t>());
+      threads_[static_cast<std::size_t>(s.MPI_SOURCE)] = std::max<std::int32_t>(1, u.get<std::int32_t>());
       const std::string theirs = u.get_string();
       if (theirs != hash && mismatch.empty())
         mismatch = fmt::format("rank {} resolved the config to {}, rank 0 to {}: every rank must read the same "
                                "config and options", s.MPI_SOURCE, theirs, hash);
     }
     if (!mismatch.empty()) {
-      st->stop_workers(R);
+      st->stop_workers(R_);
       throw std::runtime_error(mismatch);
     }
-    std::uint64_t all_threads = 0;
-    for (auto t : threads) all_threads += t;
+    for (auto t : threads_) all_threads_ += t;
+  }
 
-    // Rank 0's own share runs on a second thread, fed like a remote rank.
-    std::mutex m;
-    std::condition_variable cv_local, cv_main;
-    std::deque<Chunk> inbox;
-    std::deque<Done> outbox;
-    bool quit = false;
-    std::exception_ptr local_failure;
-    experiment::EngineOptions local_eo = eo;
-    local_eo.stop = nullptr;  // a chunk once handed out is finished; stop acts between chunks
-    std::thread local([&] {
+  /// Hands out, collects and passes on rows until every job has its row (or the run stops).
+  experiment::EngineResult run() {
+    start_local();
+    while (true) {
+      collect();
+      emit_in_order();
+      reap_sends();
+      for (std::size_t r = 0; r < inflight_.size(); ++r)
+        while (inflight_[r] < 2 && dispense(r)) {
+        }
+      if (std::all_of(inflight_.begin(), inflight_.end(), [](int k) { return k == 0; }) && (next_ >= n_ || stopped()))
+        break;
+      std::unique_lock lock(m_);
+      cv_main_.wait_for(lock, std::chrono::microseconds(500), [&] { return !outbox_.empty(); });
+    }
+    stop_local();
+    for (auto& s : sends_) MPI_Wait(&s.first, MPI_STATUS_IGNORE);
+    return {static_cast<std::size_t>(emitted_), static_cast<int>(all_threads_)};
+  }
+
+  /// What failed, first on_row's, then rank 0's own share's.
+  void rethrow() const {
+    if (failure_) std::rethrow_exception(failure_);
+    if (local_failure_) std::rethrow_exception(local_failure_);
+  }
+
+ private:
+  bool stopped() const { return failure_ || local_failure_ || (eo_.stop && eo_.stop->load()); }
+
+  /// Rank 0's own share, on a second thread: chunks in through inbox_, rows out through outbox_.
+  void start_local() {
+    local_eo_ = eo_;
+    local_eo_.stop = nullptr;  // a chunk once handed out is finished; stop acts between chunks
+    local_ = std::thread([this] {
       while (true) {
         Chunk c;
         {
-          std::unique_lock lock(m);
-          cv_local.wait(lock, [&] { return quit || !inbox.empty(); });
-          if (inbox.empty()) return;
-          c = std::move(inbox.front());
-          inbox.pop_front();
+          std::unique_lock lock(m_);
+          cv_local_.wait(lock, [&] { return quit_ || !inbox_.empty(); });
+          if (inbox_.empty()) return;
+          c = std::move(inbox_.front());
+          inbox_.pop_front();
         }
         Done d;
         try {
-          d = run_chunk(cells, c, local_eo);
+          d = run_chunk(cells_, c, local_eo_);
         } catch (...) {
-          std::lock_guard lock(m);
-          if (!local_failure) local_failure = std::current_exception();
+          std::lock_guard lock(m_);
+          if (!local_failure_) local_failure_ = std::current_exception();
           d = Done{c.first, {}, 0};
         }
         {
-          std::lock_guard lock(m);
-          outbox.push_back(std::move(d));
+          std::lock_guard lock(m_);
+          outbox_.push_back(std::move(d));
         }
-        cv_main.notify_one();
+        cv_main_.notify_one();
       }
     });
+  }
 
-    std::map<std::uint64_t, Done> pending;  // finished chunks waiting for an earlier one
-    std::vector<int> inflight(static_cast<std::size_t>(R), 0);
-    std::vector<double> rate(static_cast<std::size_t>(R), 0.0);  // jobs per second, measured
-    std::list<std::pair<MPI_Request, std::vector<char>>> sends;
-    std::uint64_t next = 0, emitted = 0;
-    const std::uint64_t window = std::uint64_t(1) << 16;  // most rows held out of order
-    std::exception_ptr failure;
-    auto stopped = [&] { return failure || local_failure || (eo.stop && eo.stop->load()); };
-
-    auto chunk_size = [&](std::size_t r) {
-      const std::uint64_t t = threads[r];
-      std::uint64_t s = rate[r] > 0 ? static_cast<std::uint64_t>(rate[r] * 0.25) : 2 * t;  // ~0.25 s of work
-      s = std::clamp<std::uint64_t>(s, t, 16384);
-      // Guided: never more than half of this rank's share of what is left, so the ranks finish together.
-      const std::uint64_t share = (n - next) * t / (2 * all_threads);
-      s = std::min(s, std::max<std::uint64_t>(share, 1));
-      s = std::min(s, n - next);
-      return std::min(s, emitted + window > next ? emitted + window - next : 0);
-    };
-    auto dispense = [&](std::size_t r) {
-      if (stopped() || next >= n) return false;
-      const std::uint64_t count = chunk_size(r);
-      if (count == 0) return false;
-      Chunk c{next, count, {}};
-      std::vector<std::tuple<std::uint32_t, std::uint64_t, std::uint64_t>> ranges;  // (cell, first, last)
-      for (std::uint64_t i = next; i < next + count;) {  // consecutive trials of a cell as one range
-        const Job j = jobs.at(i);
-        std::uint64_t k = 1;
-        while (i + k < next + count) {
-          const Job nj = jobs.at(i + k);
-          if (nj.cell != j.cell || nj.trial != j.trial + k) break;
-          ++k;
-        }
-        c.jobs.add(j.cell, j.trial, j.trial + k);
-        ranges.emplace_back(j.cell, j.trial, j.trial + k);
-        i += k;
-      }
-      next += count;
-      ++inflight[r];
-      if (r == 0) {
-        {
-          std::lock_guard lock(m);
-          inbox.push_back(std::move(c));
-        }
-        cv_local.notify_one();
-        return true;
-      }
-      Packer b;
-      b.put(c.first), b.put(c.count), b.put(static_cast<std::uint64_t>(ranges.size()));
-      for (const auto& [cell, first, last] : ranges) b.put(cell), b.put(first), b.put(last);
-      sends.emplace_back(MPI_REQUEST_NULL, std::move(b.buf));
-      auto& s = sends.back();
-      MPI_Isend(s.second.data(), static_cast<int>(s.second.size()), MPI_BYTE, static_cast<int>(r), kWork,
-                MPI_COMM_WORLD, &s.first);
-      return true;
-    };
-    auto finished = [&](std::size_t r, Done&& d) {
-      --inflight[r];
-      if (!d.rows.empty()) rate[r] = static_cast<double>(d.rows.size()) / std::max(d.seconds, 1e-6);
-      pending.emplace(d.first, std::move(d));
-    };
-
-    while (true) {
-      int flag = 0;
-      MPI_Status s;
-      while (MPI_Iprobe(MPI_ANY_SOURCE, kRows, MPI_COMM_WORLD, &flag, &s), flag) {
-        const std::vector<char> b = receive(s.MPI_SOURCE, kRows, s);
-        Unpacker u{b.data(), b.data() + b.size()};
-        Done d;
-        d.first = u.get<std::uint64_t>();
-        const auto count = u.get<std::uint64_t>();
-        d.seconds = u.get<double>();
-        d.rows.reserve(count);
-        for (std::uint64_t i = 0; i < count; ++i) d.rows.push_back(unpack_row(u));
-        finished(static_cast<std::size_t>(s.MPI_SOURCE), std::move(d));
-      }
-      {
-        std::lock_guard lock(m);
-        while (!outbox.empty()) {
-          finished(0, std::move(outbox.front()));
-          outbox.pop_front();
-        }
-      }
-      // Rows in order; a failed on_row ends the run after the chunks in flight come back.
-      while (!failure && !pending.empty() && pending.begin()->first == emitted) {
-        Done& d = pending.begin()->second;
-        try {
-          for (const TrialRow& r : d.rows) on_row(emitted++, r);
-        } catch (...) {
-          failure = std::current_exception();
-        }
-        pending.erase(pending.begin());
-      }
-      for (auto it = sends.begin(); it != sends.end();) {
-        int done = 0;
-        MPI_Test(&it->first, &done, MPI_STATUS_IGNORE);
-        it = done ? sends.erase(it) : std::next(it);
-      }
-      for (std::size_t r = 0; r < inflight.size(); ++r)
-        while (inflight[r] < 2 && dispense(r)) {
-        }
-      if (std::all_of(inflight.begin(), inflight.end(), [](int k) { return k == 0; }) && (next >= n || stopped()))
-        break;
-      std::unique_lock lock(m);
-      cv_main.wait_for(lock, std::chrono::microseconds(500), [&] { return !outbox.empty(); });
-    }
+  void stop_local() {
     {
-      std::lock_guard lock(m);
-      quit = true;
+      std::lock_guard lock(m_);
+      quit_ = true;
     }
-    cv_local.notify_one();
-    local.join();
-    for (auto& s : sends) MPI_Wait(&s.first, MPI_STATUS_IGNORE);
-    st->stop_workers(R);
-    if (failure) std::rethrow_exception(failure);
-    if (local_failure) std::rethrow_exception(local_failure);
-    return {static_cast<std::size_t>(emitted), static_cast<int>(all_threads)};
+    cv_local_.notify_one();
+    local_.join();
+  }
+
+  /// Jobs for rank r's next chunk: about 0.25 s of its measured rate, at most
+  /// half its share of what is left, and never past the window of rows held.
+  std::uint64_t chunk_size(std::size_t r) const {
+    const std::uint64_t t = threads_[r];
+    std::uint64_t s = rate_[r] > 0 ? static_cast<std::uint64_t>(rate_[r] * 0.25) : 2 * t;
+    s = std::clamp<std::uint64_t>(s, t, 16384);
+    const std::uint64_t share = (n_ - next_) * t / (2 * all_threads_);
+    s = std::min(s, std::max<std::uint64_t>(share, 1));
+    s = std::min(s, n_ - next_);
+    return std::min(s, emitted_ + kWindow > next_ ? emitted_ + kWindow - next_ : 0);
+  }
+
+  /// Hands rank r its next chunk; false when there is none to hand out now.
+  bool dispense(std::size_t r) {
+    if (stopped() || next_ >= n_) return false;
+    const std::uint64_t count = chunk_size(r);
+    if (count == 0) return false;
+    Chunk c{next_, count, {}};
+    std::vector<std::tuple<std::uint32_t, std::uint64_t, std::uint64_t>> ranges;  // (cell, first, last)
+    for (std::uint64_t i = next_; i < next_ + count;) {  // consecutive trials of a cell as one range
+      const Job j = jobs_.at(i);
+      std::uint64_t k = 1;
+      while (i + k < next_ + count) {
+        const Job nj = jobs_.at(i + k);
+        if (nj.cell != j.cell || nj.trial != j.trial + k) break;
+        ++k;
+      }
+      c.jobs.add(j.cell, j.trial, j.trial + k);
+      ranges.emplace_back(j.cell, j.trial, j.trial + k);
+      i += k;
+    }
+    next_ += count;
+    ++inflight_[r];
+    if (r == 0) {
+      {
+        std::lock_guard lock(m_);
+        inbox_.push_back(std::move(c));
+      }
+      cv_local_.notify_one();
+      return true;
+    }
+    Packer b;
+    b.put(c.first), b.put(c.count), b.put(static_cast<std::uint64_t>(ranges.size()));
+    for (const auto& [cell, first, last] : ranges) b.put(cell), b.put(first), b.put(last);
+    sends_.emplace_back(MPI_REQUEST_NULL, std::move(b.buf));
+    auto& s = sends_.back();
+    MPI_Isend(s.second.data(), static_cast<int>(s.second.size()), MPI_BYTE, static_cast<int>(r), kWork, MPI_COMM_WORLD,
+              &s.first);
+    return true;
+  }
+
+  void finished(std::size_t r, Done&& d) {
+    --inflight_[r];
+    if (!d.rows.empty()) rate_[r] = static_cast<double>(d.rows.size()) / std::max(d.seconds, 1e-6);
+    pending_.emplace(d.first, std::move(d));
+  }
+
+  /// The chunks the remote ranks and rank 0's own thread have finished.
+  void collect() {
+    int flag = 0;
+    MPI_Status s;
+    while (MPI_Iprobe(MPI_ANY_SOURCE, kRows, MPI_COMM_WORLD, &flag, &s), flag) {
+      const std::vector<char> b = receive(s.MPI_SOURCE, kRows, s);
+      Unpacker u{b.data(), b.data() + b.size()};
+      Done d;
+      d.first = u.get<std::uint64_t>();
+      const auto count = u.get<std::uint64_t>();
+      d.seconds = u.get<double>();
+      d.rows.reserve(count);
+      for (std::uint64_t i = 0; i < count; ++i) d.rows.push_back(unpack_row(u));
+      finished(static_cast<std::size_t>(s.MPI_SOURCE), std::move(d));
+    }
+    std::lock_guard lock(m_);
+    while (!outbox_.empty()) {
+      finished(0, std::move(outbox_.front()));
+      outbox_.pop_front();
+    }
+  }
+
+  /// Rows in order; a failed on_row ends the run after the chunks in flight come back.
+  void emit_in_order() {
+    while (!failure_ && !pending_.empty() && pending_.begin()->first == emitted_) {
+      Done& d = pending_.begin()->second;
+      try {
+        for (const TrialRow& r : d.rows) on_row_(emitted_++, r);
+      } catch (...) {
+        failure_ = std::current_exception();
+      }
+      pending_.erase(pending_.begin());
+    }
+  }
+
+  /// Frees the buffers of the chunks the remote ranks have received.
+  void reap_sends() {
+    for (auto it = sends_.begin(); it != sends_.end();) {
+      int done = 0;
+      MPI_Test(&it->first, &done, MPI_STATUS_IGNORE);
+      it = done ? sends_.erase(it) : std::next(it);
+    }
+  }
+
+  static constexpr std::uint64_t kWindow = std::uint64_t(1) << 16;  // most rows held out of order
+
+  const int R_;
+  std::span<const Config* const> cells_;
+  const JobList& jobs_;
+  const experiment::EngineOptions& eo_;
+  const experiment::RowFn& on_row_;
+  const std::uint64_t n_;
+  std::vector<std::uint64_t> threads_;
+  std::uint64_t all_threads_ = 0;
+
+  std::mutex m_;  // guards inbox_, outbox_, quit_, local_failure_
+  std::condition_variable cv_local_, cv_main_;
+  std::deque<Chunk> inbox_;
+  std::deque<Done> outbox_;
+  bool quit_ = false;
+  std::exception_ptr local_failure_;
+  experiment::EngineOptions local_eo_;
+  std::thread local_;
+
+  std::map<std::uint64_t, Done> pending_;  // finished chunks waiting for an earlier one
+  std::vector<int> inflight_;
+  std::vector<double> rate_;  // jobs per second, measured
+  std::list<std::pair<MPI_Request, std::vector<char>>> sends_;
+  std::uint64_t next_ = 0, emitted_ = 0;
+  std::exception_ptr failure_;
+};
+
+}  // namespace
+
+experiment::Engine Session::coordinator(std::string config_hash) {
+  return [st = state_, size = size_, hash = std::move(config_hash)](
+             std::span<const Config* const> cells, const JobList& jobs, const experiment::EngineOptions& eo,
+             const experiment::RowFn& on_row) -> experiment::EngineResult {
+    Coordinator c(size, cells, jobs, eo, on_row);
+    c.greet(hash, st);
+    const experiment::EngineResult r = c.run();
+    st->stop_workers(size);
+    c.rethrow();
+    return r;
   };
 }
 
