@@ -75,7 +75,7 @@ nlohmann::json starting_config(const McOptions& o, const std::optional<experimen
 
 Cluster::Cluster(const McOptions& o, const Config& base, std::vector<const Config*> cells, bool sweep,
                  std::optional<experiment::Manifest> m)
-    : o_(o), base_(base), cells_(std::move(cells)), sweep_(sweep), hash_(io::config_hash(base.resolved)),
+    : o_(o), base_(base), cells_(std::move(cells)), sweep_(sweep), hash_(experiment::config_hash(base.resolved)),
       resumed_(std::move(m)) {
   if (!o.shard.empty()) shard_ = experiment::parse_shard(o.shard);
   if (resumed_) {

@@ -105,7 +105,7 @@ int run_merge(const MergeOptions& o) {
 
   // The config from the manifest: merging needs neither the config file nor its folder.
   const Config base = config::parse(first.resolved, first.config_file);
-  if (io::config_hash(base.resolved) != first.config_hash)
+  if (experiment::config_hash(base.resolved) != first.config_hash)
     throw io::OutputError(fmt::format("{}/manifest.json: its resolved_config does not read back to its config_hash {}",
                                       o.dirs[0], first.config_hash));
   const bool sweep = first.kind == "sweep";

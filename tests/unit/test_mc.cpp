@@ -40,7 +40,7 @@ json base_json() {
 
 std::string row_text(const experiment::TrialRow& r) {
   io::CsvRow row;
-  io::format_trial_row(r, row);
+  experiment::format_trial_row(r, row);
   return row.end();
 }
 

@@ -24,7 +24,7 @@ TrialsReader::TrialsReader(fs::path path, bool sweep) : path_(std::move(path)), 
           path_.string(), journal_name(path_.filename().string())));
   }
   std::string head;
-  const std::string want = io::trials_header(sweep);
+  const std::string want = experiment::trials_header(sweep);
   if (!record(head) || head + "\n" != want)
     throw io::OutputError(fmt::format("{}: line 1: expected the trials.csv header{} ({}...), found '{}'", path_.string(),
                                       sweep ? " of a sweep" : " of mc", want.substr(0, 20), head.substr(0, 60)));
@@ -73,11 +73,11 @@ bool TrialsReader::next(TrialRow& row) {
   }
   ++rows_;
   io::split_record(text_, fields_);
-  const std::size_t want = io::trials_columns(sweep_).size();
-  if (!io::parse_trial_row(fields_, sweep_, row))
+  const std::size_t want = experiment::trials_columns(sweep_).size();
+  if (!experiment::parse_trial_row(fields_, sweep_, row))
     throw io::OutputError(fmt::format("{}: line {}: not a trials.csv row ({} fields, expected {})", path_.string(), at,
                                       fields_.size(), want));
-  io::format_trial_row(row, check_, sweep_);
+  experiment::format_trial_row(row, check_, sweep_);
   if (check_.text() != text_)
     throw io::OutputError(fmt::format("{}: line {}: the row does not read back to its own text (edited?): '{}'",
                                       path_.string(), at, text_.substr(0, 80)));

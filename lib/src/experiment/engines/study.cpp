@@ -108,7 +108,7 @@ json run_info(const Config& c, const StudyResult& r, const char* kind, const Stu
           {"command_line", o.command_line},
           {"name", c.name},
           {"config", c.file},
-          {"config_hash", io::config_hash(c.resolved)},
+          {"config_hash", experiment::config_hash(c.resolved)},
           {"seed", c.seed},
           {"partial", r.partial},
           {"threads", r.threads},
@@ -136,7 +136,7 @@ StudyResult run_monte_carlo(const Config& c, const StudyOptions& o) {
   StudyResult r = run_cells({&c}, o, *folder.f, o.manifest ? *o.manifest : make_manifest(c, {&c}, false, {}));
   json j = run_info(c, r, "monte_carlo", o);
   j["estimator"] = c.estimator_type;
-  j.update(io::cell_summary_json(r.cells[0], r.requested[0]));
+  j.update(experiment::cell_summary_json(r.cells[0], r.requested[0]));
   write_json(*folder.f, "summary.json", j, r);
   return r;
 }
@@ -148,7 +148,7 @@ StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const 
   StudyResult r = run_cells(cfgs, o, *folder.f, o.manifest ? *o.manifest : make_manifest(base, cfgs, true, {}));
 
   const auto& axes = base.sweep.axes;
-  std::string csv = io::sweep_header(axes);
+  std::string csv = experiment::sweep_header(axes);
   io::CsvRow row;
   json j = run_info(base, r, "sweep", o);
   j["trials_requested"] = r.total;
@@ -157,13 +157,13 @@ StudyResult run_sweep(const Config& base, const std::vector<Cell>& cells, const 
   for (const auto& a : axes) j["axes"].push_back({{"key", a.key}, {"values", a.values}});
   j["cells"] = json::array();
   for (std::size_t c = 0; c < cells.size(); ++c) {
-    io::format_sweep_row(c, cells[c].values, cells[c].cfg.estimator_type, r.cells[c], r.requested[c], row);
+    experiment::format_sweep_row(c, cells[c].values, cells[c].cfg.estimator_type, r.cells[c], r.requested[c], row);
     csv += row.end();
     json values = json::object();
     for (std::size_t a = 0; a < axes.size(); ++a) values[axes[a].key] = cells[c].values[a];
     json cj = {{"cell", c}, {"values", values}, {"estimator", cells[c].cfg.estimator_type},
-               {"config_hash", io::config_hash(cells[c].cfg.resolved)}};
-    cj.update(io::cell_summary_json(r.cells[c], r.requested[c]));
+               {"config_hash", experiment::config_hash(cells[c].cfg.resolved)}};
+    cj.update(experiment::cell_summary_json(r.cells[c], r.requested[c]));
     j["cells"].push_back(std::move(cj));
   }
   write_committed(*folder.f, [&] { folder.f->write_file("sweep.csv", csv); }, r.done);

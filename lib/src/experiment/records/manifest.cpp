@@ -25,7 +25,7 @@ Manifest make_manifest(const Config& base, const std::vector<const Config*>& cel
   Manifest m;
   m.kind = sweep ? "sweep" : "monte_carlo";
   m.config_file = base.file;
-  m.config_hash = io::config_hash(base.resolved);
+  m.config_hash = experiment::config_hash(base.resolved);
   m.resolved = base.resolved;
   for (const Config* c : cells) m.trials_per_cell.push_back(c->monte_carlo.trials);
   m.shard = shard;
@@ -110,9 +110,9 @@ Manifest read_manifest(const fs::path& dir) {
     throw bad(fmt::format("/shard: expected 0 <= index < count, got {}/{}", m.shard.index, m.shard.count));
   if (m.trials_per_cell.empty()) throw bad("/trials_per_cell: empty");
   // An edited resolved_config no longer hashes to what the rows were made with.
-  if (io::config_hash(m.resolved) != m.config_hash)
+  if (experiment::config_hash(m.resolved) != m.config_hash)
     throw bad(fmt::format("/resolved_config does not hash to /config_hash {} (it hashes to {}): the manifest was edited",
-                          m.config_hash, io::config_hash(m.resolved)));
+                          m.config_hash, experiment::config_hash(m.resolved)));
   if (j.contains("config_sha256") && j["config_sha256"] != io::sha256_hex(m.resolved.dump()))
     throw bad("/resolved_config does not match /config_sha256: the manifest was edited");
   // Every field the plan determines must be what the plan gives, and the seal must match the rest.

@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-namespace ibvs::io {
+namespace ibvs::experiment {
 
 namespace {
 using experiment::Outcome;
@@ -67,13 +67,13 @@ std::vector<std::string> sweep_columns(const std::vector<experiment::SweepAxis>&
 }
 
 std::string sweep_header(const std::vector<experiment::SweepAxis>& axes) {
-  CsvRow row;
+  io::CsvRow row;
   for (const auto& name : sweep_columns(axes)) row << std::string_view(name);
   return row.end();
 }
 
 void format_sweep_row(std::size_t cell, const std::vector<nlohmann::json>& values, const std::string& estimator,
-                      const experiment::CellStats& s, std::uint64_t requested, CsvRow& row) {
+                      const experiment::CellStats& s, std::uint64_t requested, io::CsvRow& row) {
   row.clear();
   row << static_cast<std::uint64_t>(cell);
   for (const auto& v : values) row << std::string_view(v.is_string() ? v.get<std::string>() : v.dump());
@@ -96,4 +96,4 @@ std::string config_hash(const nlohmann::json& resolved) {
   return fmt::format("fnv1a64:{:016x}", h);
 }
 
-}  // namespace ibvs::io
+}  // namespace ibvs::experiment

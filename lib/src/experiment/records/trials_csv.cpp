@@ -4,7 +4,7 @@
 #include <system_error>
 #include <type_traits>
 
-namespace ibvs::io {
+namespace ibvs::experiment {
 
 using experiment::IterationsField;
 using experiment::Outcome;
@@ -47,20 +47,20 @@ bool parse_field(const std::string& s, T& v) {
   return parse_int(s, v);
 }
 
-void put(CsvRow& row, double v) { row << v; }
-void put(CsvRow& row, const std::string& v) { row << std::string_view(v); }
-void put(CsvRow& row, Outcome o) { row << experiment::to_string(o); }
-void put(CsvRow& row, const std::optional<int>& v) {
+void put(io::CsvRow& row, double v) { row << v; }
+void put(io::CsvRow& row, const std::string& v) { row << std::string_view(v); }
+void put(io::CsvRow& row, Outcome o) { row << experiment::to_string(o); }
+void put(io::CsvRow& row, const std::optional<int>& v) {
   if (v) row << *v;
   else row << TrialRow::nan;
 }
-void put(CsvRow& row, IterationsField<const int> f) {
+void put(io::CsvRow& row, IterationsField<const int> f) {
   if (f.rows > 0) row << f.iterations;
   else row << TrialRow::nan;
 }
 template <class T>
   requires std::is_integral_v<T>
-void put(CsvRow& row, T v) {
+void put(io::CsvRow& row, T v) {
   if constexpr (std::is_signed_v<T>) row << static_cast<long long>(v);
   else row << static_cast<std::uint64_t>(v);
 }
@@ -77,12 +77,12 @@ std::vector<std::string> trials_columns(bool with_cell) {
 }
 
 std::string trials_header(bool with_cell) {
-  CsvRow row;
+  io::CsvRow row;
   for (const auto& name : trials_columns(with_cell)) row << std::string_view(name);
   return row.end();
 }
 
-void format_trial_row(const TrialRow& r, CsvRow& row, bool with_cell) {
+void format_trial_row(const TrialRow& r, io::CsvRow& row, bool with_cell) {
   row.clear();
   experiment::for_each_field(r, [&](std::string_view, const auto& v, Scope s) {
     if (wanted(s, with_cell)) put(row, v);
@@ -101,4 +101,4 @@ bool parse_trial_row(const std::vector<std::string>& fields, bool with_cell, Tri
   return ok && i == fields.size();
 }
 
-}  // namespace ibvs::io
+}  // namespace ibvs::experiment

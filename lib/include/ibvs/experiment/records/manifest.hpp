@@ -27,7 +27,7 @@ struct RowsRecord {
 struct Manifest {
   std::string kind;         // "monte_carlo" or "sweep"
   std::string config_file;  // as given on the command line
-  std::string config_hash;  // io::config_hash of the resolved config, as in summary.json
+  std::string config_hash;  // experiment::config_hash of the resolved config, as in summary.json
   nlohmann::json resolved;  // the resolved config itself, so that merge needs no config file
   std::vector<std::uint64_t> trials_per_cell;
   Shard shard;

@@ -10,7 +10,7 @@
 #include "ibvs/experiment/records/stats.hpp"
 #include "ibvs/io/csv.hpp"
 
-namespace ibvs::io {
+namespace ibvs::experiment {
 
 /// The statistics of one cell as JSON: counts, success rate and its 95 %
 /// Wilson interval, median and p90 of iterations (converged trials) and of the
@@ -22,10 +22,10 @@ std::vector<std::string> sweep_columns(const std::vector<experiment::SweepAxis>&
 std::string sweep_header(const std::vector<experiment::SweepAxis>& axes);
 /// One row (not ended). A string value is written as itself, any other JSON as its text.
 void format_sweep_row(std::size_t cell, const std::vector<nlohmann::json>& values, const std::string& estimator,
-                      const experiment::CellStats& s, std::uint64_t requested, CsvRow& row);
+                      const experiment::CellStats& s, std::uint64_t requested, io::CsvRow& row);
 
 /// FNV-1a 64 of the canonical dump of a resolved config (sorted keys, compact),
 /// as "fnv1a64:<16 hex digits>": outputs of the same resolved config carry the same hash.
 std::string config_hash(const nlohmann::json& resolved);
 
-}  // namespace ibvs::io
+}  // namespace ibvs::experiment

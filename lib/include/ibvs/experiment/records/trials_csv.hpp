@@ -9,7 +9,7 @@
 #include "ibvs/experiment/records/trial_row.hpp"
 #include "ibvs/io/csv.hpp"
 
-namespace ibvs::io {
+namespace ibvs::experiment {
 
 /// Column names; with_cell adds the sweep-only columns ("cell").
 std::vector<std::string> trials_columns(bool with_cell = false);
@@ -17,9 +17,9 @@ std::vector<std::string> trials_columns(bool with_cell = false);
 std::string trials_header(bool with_cell = false);
 /// One row into `row` (cleared first; end() not called). Empty fields where a
 /// trial produced no value (no row, or not converged for time_to_converge).
-void format_trial_row(const experiment::TrialRow& r, CsvRow& row, bool with_cell = false);
+void format_trial_row(const experiment::TrialRow& r, io::CsvRow& row, bool with_cell = false);
 /// The fields of one record (as many as trials_columns(with_cell)) into r;
 /// false when the count is wrong or a field does not parse.
 bool parse_trial_row(const std::vector<std::string>& fields, bool with_cell, experiment::TrialRow& r);
 
-}  // namespace ibvs::io
+}  // namespace ibvs::experiment
