@@ -337,8 +337,8 @@ IBVS_INLINE Vec6 point_residual_normal(const VecX& s, const VecX& iz, const VecX
 /// apply. Flattened into one function per instruction set (isa.hpp), the same
 /// operations in the same order on each (this unit is compiled with
 /// -ffp-contract=off: no FMA on any path). AVX-512 VL gives the two-lane code
-/// 32 registers, so the 23 sums no longer spill: 5 % faster than the generic
-/// path here. AVX2 alone measured 3 % slower than generic, so it takes the generic path.
+/// 32 registers, so the 23 sums do not spill: 5 % faster than the generic
+/// path here. AVX2 alone measures 3 % slower than generic, so it takes the generic path.
 IBVS_INLINE bool fast_points_body(const VecX& s, const VecX& iz, const VecX& b, Vec6& x) {
   Mat6 A;
   Vec6 g;

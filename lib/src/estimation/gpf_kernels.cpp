@@ -272,7 +272,8 @@ IBVS_INLINE void weights_sums_wide(const double* lw, const double* d0, const dou
     long j = 0;
     for (; j + 16 <= n2; j += 16) {
       // a and mx as scalar operands (broadcast by the operation: an embedded
-      // broadcast on AVX-512); splat vectors here were rebuilt lane by lane every turn.
+      // broadcast on AVX-512); splat vectors here would be rebuilt lane by lane
+      // every turn under the register pressure of exp's constants.
       const V8 x0 = a * (vload<V8>(lw + j) - mx);
       const V8 x1 = a * (vload<V8>(lw + j + 8) - mx);
       vstore(w + j, vexp(x0));
