@@ -14,19 +14,6 @@
 using namespace ibvs::test;
 namespace fs = std::filesystem;
 
-namespace {
-
-const char* kGood = R"({"name": "h",
-  "camera": {"fx": 840, "fy": 840, "cx": 320, "cy": 240, "width": 640, "height": 480},
-  "points": [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]],
-  "initial_pose": {"translation": [0.15, -0.1, 1.0], "thetau_deg": [10, -10, 50]},
-  "desired_pose": {"translation": [0, 0, 0.75], "thetau_deg": [0, 0, 0]},
-  "control": {"gain": 0.5, "dt": 0.04, "max_iterations": 2000, "tolerance": 0.01},
-  "estimator": {"type": "true"}
-})";
-
-}  // namespace
-
 TEST_CASE("hostile: a config nested 100000 levels is refused, not a SIGSEGV", "[cli][hostile]") {
   TempDir d;
   std::string text = kGood;

@@ -20,15 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kGood = R"({"name": "h",
-  "camera": {"fx": 840, "fy": 840, "cx": 320, "cy": 240, "width": 640, "height": 480},
-  "points": [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]],
-  "initial_pose": {"translation": [0.15, -0.1, 1.0], "thetau_deg": [10, -10, 50]},
-  "desired_pose": {"translation": [0, 0, 0.75], "thetau_deg": [0, 0, 0]},
-  "control": {"gain": 0.5, "dt": 0.04, "max_iterations": 2000, "tolerance": 0.01},
-  "estimator": {"type": "true"}
-})";
-
 /// `ibvs ARGS` stopped after `seconds` (status 124 then): a refusal must come
 /// at once, and a blocked or quadratic run fails the test instead of hanging it.
 RunResult run_bounded(const std::string& args, int seconds) {

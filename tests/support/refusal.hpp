@@ -10,6 +10,16 @@
 
 namespace ibvs::test {
 
+/// A valid config (ViSP's tutorial task, true depth) for the hostile inputs to break.
+inline const std::string kGood = R"({"name": "h",
+  "camera": {"fx": 840, "fy": 840, "cx": 320, "cy": 240, "width": 640, "height": 480},
+  "points": [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]],
+  "initial_pose": {"translation": [0.15, -0.1, 1.0], "thetau_deg": [10, -10, 50]},
+  "desired_pose": {"translation": [0, 0, 0.75], "thetau_deg": [0, 0, 0]},
+  "control": {"gain": 0.5, "dt": 0.04, "max_iterations": 2000, "tolerance": 0.01},
+  "estimator": {"type": "true"}
+})";
+
 /// "line L, column C" of the first occurrence of needle, counted here.
 inline std::string where(const std::string& text, const std::string& needle) {
   const std::size_t at = text.find(needle);

@@ -155,6 +155,15 @@ EngineResult run_jobs(std::span<const Config* const> cells, const JobList& jobs,
   ReorderBuffer<TrialRow> buffer;
   std::exception_ptr failure;
   auto stopped = [&] { return abort.load() || (o.stop && o.stop->load()); };
+  // The first failure ends the run: nothing more is dispensed, waiting threads wake up.
+  auto stop_with = [&](std::exception_ptr e) {
+    {
+      std::lock_guard lock(m);
+      if (!failure) failure = std::move(e);
+      abort.store(true);
+    }
+    room.notify_all();
+  };
 
 #pragma omp parallel num_threads(threads)
   {
@@ -187,21 +196,14 @@ EngineResult run_jobs(std::span<const Config* const> cells, const JobList& jobs,
         row = run_one(*cells[job.cell], *w, job.trial, writer ? &*writer : nullptr, o.hard_stop);
         if (file) file->commit();
       } catch (const io::WriteError&) {  // a trace that cannot be written stops the run: its rows so far are kept
-        std::lock_guard lock(m);
-        if (!failure) failure = std::current_exception();
-        abort.store(true);
-        room.notify_all();
+        stop_with(std::current_exception());
         continue;
       } catch (const io::OutputError&) {  // a trace's name taken by something not of this run
         const std::string name = o.trace_name(job);
         const std::string what = io::entry_type(o.trace_dir, name);
-        std::lock_guard lock(m);
-        if (!failure)
-          failure = std::make_exception_ptr(io::WriteError(fmt::format(
-              "cannot write {}: a {} that is not of this run is in the way of trial {}'s trace; move it away",
-              (o.trace_dir / name).string(), what.empty() ? "file" : what, job.trial)));
-        abort.store(true);
-        room.notify_all();
+        stop_with(std::make_exception_ptr(io::WriteError(fmt::format(
+            "cannot write {}: a {} that is not of this run is in the way of trial {}'s trace; move it away",
+            (o.trace_dir / name).string(), what.empty() ? "file" : what, job.trial))));
         continue;
       } catch (const std::exception& e) {  // the workspace
         row = TrialRow{};

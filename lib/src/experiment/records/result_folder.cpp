@@ -254,21 +254,26 @@ ResultFolder::~ResultFolder() {
   ::close(fd_);
 }
 
-void ResultFolder::claim(bool force) {
-  std::vector<fs::path> results, rows, empty, kept, odd;
-  std::error_code ec;
-  bool sweep = false;
-  const std::optional<Plan> plan = folder_plan(dir_, sweep);
-  const std::string traces_type = io::entry_type(handle_, "traces");
-  if (!traces_type.empty() && traces_type != "folder")
-    throw io::OutputError(traces_type == "symbolic link"
+std::string ResultFolder::checked_traces_type() const {
+  const std::string type = io::entry_type(handle_, "traces");
+  if (!type.empty() && type != "folder")
+    throw io::OutputError(type == "symbolic link"
                               ? fmt::format("{} is a symbolic link; ibvs writes its traces only into a folder it "
                                             "made, never through a link: remove the link or choose another output "
                                             "folder",
                                             (dir_ / "traces").string())
                               : fmt::format("{} is a {}, not the folder of traces ibvs writes; move it away or choose "
                                             "another output folder",
-                                            (dir_ / "traces").string(), traces_type));
+                                            (dir_ / "traces").string(), type));
+  return type;
+}
+
+void ResultFolder::claim(bool force) {
+  std::vector<fs::path> results, rows, empty, kept, odd;
+  std::error_code ec;
+  bool sweep = false;
+  const std::optional<Plan> plan = folder_plan(dir_, sweep);
+  const std::string traces_type = checked_traces_type();
   auto consider = [&](const fs::path& path, bool in_traces) {
     const std::string name = path.filename().string();
     const auto owned = [&](const std::string& n) { return in_traces ? planned_trace(n, plan, sweep) : is_result_name(n); };
@@ -377,12 +382,7 @@ void ResultFolder::claim(bool force) {
 
 void ResultFolder::claim_for_resume(std::string kind) {
   kind_ = std::move(kind);
-  const std::string traces_type = io::entry_type(handle_, "traces");
-  if (traces_type.empty()) return;
-  if (traces_type != "folder")
-    throw io::OutputError(fmt::format("{} is a {}, not the folder of traces ibvs writes; ibvs never writes through a "
-                                      "link: remove it, then resume",
-                                      (dir_ / "traces").string(), traces_type));
+  if (checked_traces_type().empty()) return;
   bool sweep = false;
   const std::optional<Plan> plan = folder_plan(dir_, sweep);
   std::error_code ec;

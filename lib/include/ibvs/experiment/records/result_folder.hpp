@@ -102,6 +102,8 @@ class ResultFolder {
   void write_file(const std::string& name, std::string_view text) const;
 
  private:
+  /// What DIR/traces is ("" when absent, "folder"); a link or a file there is an io::OutputError.
+  std::string checked_traces_type() const;
   std::filesystem::path dir_;
   io::Dir handle_;
   int fd_ = -1;
