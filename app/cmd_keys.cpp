@@ -11,6 +11,7 @@
 #include "common.hpp"
 #include "ibvs/config/keys.hpp"
 #include "ibvs/estimation/registry.hpp"
+#include "ibvs/features/registry.hpp"
 #include "ibvs/scenario/blocks.hpp"
 #include "ibvs/scenario/schema.hpp"
 
@@ -44,7 +45,7 @@ std::vector<std::string> aliases(std::string_view block_path) {
 
 /// Top-level keys that are blocks of their own (printed as blocks, not as keys).
 bool is_block(std::string_view dotted) {
-  if (dotted == "estimator" || dotted == "desired_pose") return true;
+  if (dotted == "estimator" || dotted == "features" || dotted == "desired_pose") return true;
   for (const auto& b : config::core_blocks())
     if (!b.path.empty() && dotted_prefix(b.path) == std::string(dotted) + ".") return true;
   return false;
@@ -60,6 +61,12 @@ config::KeySpec type_key() {
   }
   config::KeySpec k{"type", config::Kind::string, def, "Which depth estimator; its own keys follow (ibvs estimators NAME)."};
   for (const EstimatorInfo* e : all_estimators()) k.choices.emplace_back(e->name);
+  return k;
+}
+
+config::KeySpec features_type_key() {
+  config::KeySpec k{"type", config::Kind::string, "\"points\"", "Which feature family; its own keys follow."};
+  for (const FeatureInfo* f : all_features()) k.choices.emplace_back(f->name);
   return k;
 }
 
@@ -112,6 +119,13 @@ std::string markdown_reference() {
   for (const EstimatorInfo* e : all_estimators())
     s += fmt::format("\n### `/estimator` with `\"type\": \"{}\"`\n\n{}\n\n{}", e->name, e->summary,
                      markdown_table(e->keys(), "estimator."));
+  const config::KeySpec ftype = features_type_key();
+  s += "\n## `/features` — what the servo sees\n\n`type` picks the feature family (docs/features.md); its own keys "
+       "follow.\n\n";
+  s += markdown_table(config::KeyTable(&ftype, 1), "features.");
+  for (const FeatureInfo* f : all_features())
+    s += fmt::format("\n### `/features` with `\"type\": \"{}\"`\n\n{}\n\n{}", f->name, f->summary,
+                     markdown_table(f->keys(), "features."));
   return s;
 }
 
@@ -135,6 +149,9 @@ std::string keys_text(const KeysOptions& o) {
     add("estimator.type");
     for (const EstimatorInfo* e : all_estimators())
       for (const auto& k : e->keys()) add("estimator." + k.name);
+    add("features.type");
+    for (const FeatureInfo* f : all_features())
+      for (const auto& k : f->keys()) add("features." + k.name);
     return out;
   }
   std::string text;
@@ -151,6 +168,14 @@ std::string keys_text(const KeysOptions& o) {
     if (!o.tsv) text += fmt::format("\n/estimator with \"type\": \"{}\" ({})\n", e->name, e->summary);
     if (e->keys().empty() && !o.tsv) text += "  (no other keys)\n";
     text += format_key_table(e->keys(), "estimator.", o.tsv);
+  }
+  const config::KeySpec ftype = features_type_key();
+  if (!o.tsv) text += "\n/features (what the servo sees: \"type\" and that family's keys)\n";
+  text += format_key_table(config::KeyTable(&ftype, 1), "features.", o.tsv);
+  for (const FeatureInfo* f : all_features()) {
+    if (!o.tsv) text += fmt::format("\n/features with \"type\": \"{}\" ({})\n", f->name, f->summary);
+    if (f->keys().empty() && !o.tsv) text += "  (no other keys)\n";
+    text += format_key_table(f->keys(), "features.", o.tsv);
   }
   return text;
 }

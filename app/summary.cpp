@@ -82,6 +82,7 @@ RunSummary make_run_summary(const Config& cfg, const TrialResult& r, const LastR
   RunSummary s;
   s.name = cfg.name;
   s.estimator = cfg.estimator_type;
+  s.features = std::string(cfg.features->family());
   s.result = r;
   s.dt = cfg.control.dt;
   s.wall_seconds = wall_seconds;
@@ -119,7 +120,11 @@ std::string format_run_summary(const RunSummary& s, bool color) {
   if (r.rows == 0) {
     t.field("final error", "no row was written");
   } else {
-    t.field("final error", fmt::format("{:.4g} (normalized), {:.4g} px", r.final_error_norm, r.final_error_norm_px));
+    if (s.features == "points")
+      t.field("final error", fmt::format("{:.4g} (normalized), {:.4g} px", r.final_error_norm, r.final_error_norm_px));
+    else  // the family's error mixes units (rad, m); the pixels are the scene points' distance to their goal
+      t.field("final error", fmt::format("{:.4g} (features {}), {:.4g} px (image points)", r.final_error_norm,
+                                         s.features, r.final_error_norm_px));
     // Per point, wrapped eight to a line so that a grid stays readable; a large
     // cloud shows its first and its worst points only (the rest are in run.json).
     const std::size_t n = s.depth_error_pct.size();
@@ -211,6 +216,7 @@ json run_record(const Config& cfg, const RunSummary& s, const RunOrigin& origin,
           {"path_length_m", num(r.path_length)},
           {"points", {{"z", numbers(s.z)}, {"zhat", numbers(s.zhat)}, {"depth_error_pct", numbers(s.depth_error_pct)}}},
           {"estimator", s.estimator},
+          {"features", s.features},
           {"seed", cfg.seed},
           {"trial", origin.trial >= 0 ? json(origin.trial) : json(nullptr)},
           {"config", cfg.file},
@@ -233,6 +239,7 @@ RunSummary run_summary_from_record(const json& j, const std::filesystem::path& d
     RunSummary s;
     s.name = at("name").get<std::string>();
     s.estimator = at("estimator").get<std::string>();
+    s.features = j.value("features", std::string("points"));
     TrialResult& r = s.result;
     r.status = status_of(at("status").get<std::string>());
     r.reason = at("reason").get<std::string>();

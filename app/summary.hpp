@@ -62,6 +62,7 @@ class LastRowSink final : public TraceSink {
 /// Everything the run summary shows.
 struct RunSummary {
   std::string name, estimator;
+  std::string features = "points";  // the feature family
   TrialResult result;
   double dt = 0;
   double wall_seconds = 0;

@@ -138,10 +138,10 @@ def schema_keys(node, prefix, skip=()):
 def problems_of(candidate):
     global schema, problems
     schema, problems = candidate, []
-    core = [r for r in tsv("keys") if not r[0].startswith("estimator.")]
+    core = [r for r in tsv("keys") if not r[0].startswith(("estimator.", "features."))]
     check(core, schema, "")
     listed = {r[0] for r in core}
-    extra = schema_keys(schema, "", skip=("estimator",)) - listed
+    extra = schema_keys(schema, "", skip=("estimator", "features")) - listed
     problems += [f"{k}: in the schema, unknown to ibvs" for k in sorted(extra)]
 
     estimator = resolve(schema["properties"]["estimator"])
@@ -157,7 +157,27 @@ def problems_of(candidate):
         check(rows, root, f"estimator {name}: ")
         extra = {"estimator." + k for k, v in branch[0].get("properties", {}).items() if v is not True} - {r[0] for r in rows}
         problems += [f"estimator {name}: {k} in the schema, unknown to ibvs" for k in sorted(extra)]
+
+    # /features: `ibvs keys` lists every family's keys under features.; each
+    # must be in some family's branch, and every branch key must be listed.
+    features = resolve(schema["properties"]["features"])
+    rows = [r for r in tsv("keys") if r[0].startswith("features.") and r[0] != "features.type"]
+    branches = [resolve(a["then"]).get("properties", {}) for a in features.get("allOf", [])]
+    for row in rows:
+        if not any(not matches_all(row, b) for b in branches):
+            problems.append(f"features: {row[0]} listed by ibvs, in no family's branch with its type and range")
+    listed_f = {r[0] for r in rows}
+    extra = {"features." + k for b in branches for k, v in b.items() if v is not True} - listed_f
+    problems += [f"features: {k} in the schema, unknown to ibvs" for k in sorted(extra)]
     return problems
+
+
+def matches_all(row, branch):
+    """'' when the branch holds the row's key with its type and range."""
+    node = branch.get(row[0].split(".", 1)[1])
+    if node is None:
+        return "missing"
+    return matches(node, row[1], row[3])
 
 
 original = schema
@@ -170,6 +190,8 @@ print(f"the schema against ibvs's key tables: {len(found)} problem(s)")
 edits = {
     "a gpf key dropped": lambda s: [a for a in s["properties"]["estimator"]["allOf"]
                                     if a["if"]["properties"]["type"].get("const") == "gpf"][0]["then"]["properties"].pop("particles"),
+    "a family's key dropped": lambda s: [a for a in s["properties"]["features"]["allOf"]
+                                         if a["if"]["properties"]["type"].get("const") == "2half"][0]["then"]["properties"].pop("point"),
     "a key ibvs does not know": lambda s: s["properties"]["monte_carlo"]["properties"].update(trails={"type": "integer"}),
     "a range changed": lambda s: s["properties"]["control"]["properties"]["gain"].update(exclusiveMinimum=1),
     "a choice missing": lambda s: s["properties"]["control"]["properties"]["interaction"].update(enum=["current"]),

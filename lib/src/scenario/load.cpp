@@ -13,6 +13,7 @@
 #include "ibvs/config/reader.hpp"
 #include "ibvs/geometry/rotation.hpp"
 #include "ibvs/config/json_text.hpp"
+#include "ibvs/features/registry.hpp"
 
 namespace ibvs::config {
 
@@ -47,7 +48,7 @@ SE3 read_pose(const json* j, const std::string& path, Diagnostics& d) {
 /// /points as {"file": "pts.csv"}: three numbers X Y Z a line, separated by
 /// commas, semicolons or blanks; '#' starts a comment; a first line that is
 /// not numbers is a header. The file is relative to the config's folder.
-Points3 read_points_file(const json& j, const std::string& config_file, Diagnostics& d) {
+Points3 read_points_file(const json& j, const std::string& config_file, int min_points, Diagnostics& d) {
   for (auto it = j.begin(); it != j.end(); ++it)
     if (it.key() != "file")
       d.error("/points/" + clip(it.key()), fmt::format("unknown key (expected only \"file\" beside it, or /points as an array "
@@ -106,19 +107,52 @@ Points3 read_points_file(const json& j, const std::string& config_file, Diagnost
       pts.emplace_back(v[0], v[1], v[2]);
     }
   }
-  if (pts.size() < 3) d.error("/points/file", fmt::format("{}: expected at least 3 points, found {}", shown, pts.size()));
+  if (pts.size() < static_cast<std::size_t>(min_points))
+    d.error("/points/file", fmt::format("{}: expected at least {} points, found {}", shown, min_points, pts.size()));
   Points3 P(3, static_cast<Eigen::Index>(pts.size()));
   for (std::size_t i = 0; i < pts.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = pts[i];
   return P;
 }
 
-Points3 read_points(const json* j, Diagnostics& d) {
+/// /features/type: the family (points when /features is absent); null after an error.
+const FeatureInfo* read_features_type(const json* j, Diagnostics& d) {
+  if (!j) return find_features("points");
+  if (!j->is_object()) {
+    d.error("/features", fmt::format("expected an object {{\"type\": ...}}, found {}", show(*j)));
+    return nullptr;
+  }
+  std::vector<std::string> names;
+  for (const FeatureInfo* f : all_features()) names.emplace_back(f->name);
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + ("\"" + n + "\"");
+  const auto it = j->find("type");
+  if (it == j->end()) {
+    d.error("/features/type", fmt::format("missing required key (expected one of {})", known));
+    return nullptr;
+  }
+  if (!it->is_string()) {
+    d.error("/features/type", fmt::format("expected a string, one of {}, found {}", known, show(*it)));
+    return nullptr;
+  }
+  const std::string name = it->get<std::string>();
+  const FeatureInfo* f = find_features(name);
+  if (!f) {
+    const std::string near = nearest(name, names);
+    d.error("/features/type", fmt::format("unknown features \"{}\"{}; expected one of {}", clip(name),
+                                          near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known));
+  }
+  return f;
+}
+
+Points3 read_points(const json* j, int min_points, Diagnostics& d) {
   if (!j) return Points3(3, 0);  // missing: reported by the top-level reader
   if (!j->is_array()) {
     d.error("/points", fmt::format("expected an array of [X, Y, Z] points, found {}", show(*j)));
     return Points3(3, 0);
   }
-  if (j->size() < 3) d.error("/points", fmt::format("expected at least 3 points, found {}", j->size()));
+  if (j->size() < static_cast<std::size_t>(min_points))
+    d.error("/points", fmt::format("expected at least {} point{}, found {}", min_points, min_points > 1 ? "s" : "",
+                                   j->size()));
   Points3 P(3, static_cast<Eigen::Index>(j->size()));
   P.setZero();
   for (std::size_t i = 0; i < j->size(); ++i) {
@@ -182,15 +216,31 @@ Config parse(const json& j, const std::string& file) {
   } else {
     d.error("/camera", "missing required key (expected an object)");
   }
-  if (!top.has("points")) d.error("/points", "missing required key (expected an array of [X, Y, Z] points)");
+  const FeatureInfo* features = read_features_type(top.raw("features"), d);
+  const bool own_points = features && features->own_points;
+  if (own_points && top.has("points"))
+    d.error("/points", fmt::format("features \"{}\" brings its own points (see /features ({})): expected no /points",
+                                   features->name, features->name));
+  else if (!own_points && !top.has("points"))
+    d.error("/points", "missing required key (expected an array of [X, Y, Z] points)");
   bool from_file = false;
-  if (const json* pj = top.raw("points"); pj && pj->is_object() && pj->contains("file") && !pj->contains("generator")) {
-    c.points = read_points_file(*pj, file, d);
+  if (own_points) {
+  } else if (const json* pj = top.raw("points"); pj && pj->is_object() && pj->contains("file") && !pj->contains("generator")) {
+    c.points = read_points_file(*pj, file, features ? features->min_points : 3, d);
     from_file = true;
   } else if (pj && pj->is_object())
     c.points = experiment::read_point_generator(*pj, c.seed, c.point_generator, d);
   else
-    c.points = read_points(top.raw("points"), d);
+    c.points = read_points(top.raw("points"), features ? features->min_points : 3, d);
+  if (features) {
+    ObjectReader r(top.raw("features"), "/features", features->keys(), d, {"type"});
+    FeatureContext ctx;
+    if (!own_points) ctx.points = &c.points;
+    FeatureParse fp = features->parse(r, ctx);
+    r.check_unknown();
+    c.features = std::move(fp.set);
+    if (own_points) c.points = std::move(fp.points);
+  }
   for (const char* pose : {"initial_pose", "desired_pose"})
     if (!top.has(pose)) d.error(fmt::format("/{}", pose), "missing required key (expected an object)");
   c.cMo = read_pose(top.raw("initial_pose"), "/initial_pose", d);
@@ -281,6 +331,10 @@ Config parse(const json& j, const std::string& file) {
                             near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near), known));
       }
     }
+    if (info && features && !features->only_estimator.empty() && c.estimator_type != features->only_estimator)
+      d.error("/estimator/type", fmt::format("features \"{}\" takes only estimator \"{}\" ({}), found \"{}\"",
+                                             features->name, features->only_estimator, features->only_reason,
+                                             clip(c.estimator_type)));
     if (info) {
       ObjectReader r(ej, "/estimator", info->keys(), d, {"type"});
       c.make_estimator = info->parse(r);

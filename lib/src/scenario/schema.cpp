@@ -9,6 +9,7 @@
 #include "ibvs/config/keys.hpp"
 #include "ibvs/scenario/blocks.hpp"
 #include "ibvs/estimation/registry.hpp"
+#include "ibvs/features/registry.hpp"
 
 namespace ibvs::config {
 
@@ -125,28 +126,48 @@ ojson sweep_schema(const KeySpec& k) {
   return s;
 }
 
-/// /estimator: "type" picks the branch that lists that estimator's keys.
-ojson estimator_schema(const KeySpec& k) {
+/// One choice of a block chosen by "type" (an estimator, a feature family).
+struct TypedChoice {
+  std::string_view name, summary;
+  KeyTable keys;
+};
+
+/// A block whose "type" picks the branch that lists that choice's keys.
+ojson typed_schema(const KeySpec& k, const std::vector<TypedChoice>& choices, const char* type_help, bool required) {
   ojson names = ojson::array(), branches = ojson::array();
-  for (const EstimatorInfo* e : all_estimators()) {
-    names.push_back(std::string(e->name));
+  for (const TypedChoice& c : choices) {
+    names.push_back(std::string(c.name));
     ojson then = closed_object();
     then.erase("type");
-    ojson required = ojson::array(), props = {{"type", true}};
-    for (const KeySpec& key : e->keys()) {
-      if (key.default_json.empty()) required.push_back(key.name);
+    ojson req = ojson::array(), props = {{"type", true}};
+    for (const KeySpec& key : c.keys) {
+      if (key.default_json.empty()) req.push_back(key.name);
       props[key.name] = leaf(key);
     }
-    if (!required.empty()) then["required"] = required;
-    then["description"] = std::string(e->summary);
+    if (!req.empty()) then["required"] = req;
+    then["description"] = std::string(c.summary);
     then["properties"] = props;
-    branches.push_back({{"if", {{"properties", {{"type", {{"const", std::string(e->name)}}}}}}}, {"then", then}});
+    branches.push_back({{"if", {{"properties", {{"type", {{"const", std::string(c.name)}}}}}}}, {"then", then}});
   }
-  return {{"type", "object"},
-          {"description", k.help},
-          {"required", {"type"}},
-          {"properties", {{"type", {{"enum", names}, {"description", "The depth estimator; see `ibvs estimators NAME` for its keys."}}}}},
-          {"allOf", branches}};
+  ojson o = {{"type", "object"}, {"description", k.help}};
+  if (required) o["required"] = {"type"};
+  o["properties"] = {{"type", {{"enum", names}, {"description", type_help}}}};
+  o["allOf"] = branches;
+  return o;
+}
+
+/// /estimator: "type" picks the estimator.
+ojson estimator_schema(const KeySpec& k) {
+  std::vector<TypedChoice> c;
+  for (const EstimatorInfo* e : all_estimators()) c.push_back({e->name, e->summary, e->keys()});
+  return typed_schema(k, c, "The depth estimator; see `ibvs estimators NAME` for its keys.", true);
+}
+
+/// /features: "type" picks the feature family.
+ojson features_schema(const KeySpec& k) {
+  std::vector<TypedChoice> c;
+  for (const FeatureInfo* f : all_features()) c.push_back({f->name, f->summary, f->keys()});
+  return typed_schema(k, c, "The feature family; its keys follow (docs/features.md).", true);
 }
 
 ojson pose_def() {
@@ -176,6 +197,7 @@ ojson config_schema() {
     if (k.default_json.empty()) required.push_back(k.name);
     if (k.name == "points") props[k.name] = points_schema(k);
     else if (k.name == "estimator") props[k.name] = estimator_schema(k);
+    else if (k.name == "features") props[k.name] = features_schema(k);
     else if (k.name == "sweep") props[k.name] = sweep_schema(k);
     else if (k.name == "initial_pose" || k.name == "desired_pose")
       props[k.name] = {{"$ref", "#/$defs/pose"}, {"description", k.help}};

@@ -7,6 +7,7 @@
 
 #include "ibvs/random/ziggurat.hpp"
 #include "ibvs/features/interaction.hpp"
+#include "ibvs/geometry/so3.hpp"
 
 namespace ibvs {
 
@@ -24,10 +25,16 @@ std::string_view to_string(Status s) {
 
 Workspace::Workspace(const Config& c)
     : n(c.points.cols()),
+      features(*c.features),
+      cartesian(c.features->cartesian_points()),
+      m(c.features->rows(n)),
       X_c(3, n),
-      s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(2 * n), s_star(2 * n), z_star(n), zhat(n), zstd(n), depth_err(n), unc(n),
-      L(2 * n, 6), L_star(2 * n, 6), L_mean(2 * n, 6),
-      pinv(2 * n),
+      s_true(2 * n), z(n), uv(2 * n), s(2 * n), e(m), s_star(2 * n), z_star(n),
+      f(cartesian ? 0 : m), f_star(cartesian ? 0 : m),
+      fwork(c.features->make_work(n)),
+      zhat(n), zstd(n), depth_err(n), unc(n),
+      L(m, 6), L_star(m, 6), L_mean(m, 6),
+      pinv(m),
       estimator(c.make_estimator(EstimatorSetup{c.camera, n, c.noise.pixel_sigma, c.control.dt,
                                                          c.noise.velocity_sigma_v, c.noise.velocity_sigma_w})) {
   extras.resize(static_cast<Eigen::Index>(estimator->extra_columns().size()), n);
@@ -38,8 +45,26 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   // The desired image: features and depths at cdMo, and L* built from them once.
   for (Eigen::Index i = 0; i < ws_.n; ++i) ws_.X_c.col(i) = setup.cdMo.act(setup.points.col(i));
   project(ws_.X_c, ws_.s_star, ws_.z_star);
-  stack_interaction(ws_.s_star, ws_.z_star, ws_.L_star);
+  if (ws_.cartesian) {
+    stack_interaction(ws_.s_star, ws_.z_star, ws_.L_star);
+  } else {
+    const SE3 identity;
+    const FeatureView goal{ws_.s_star, ws_.s_star, ws_.z_star, identity};
+    ws_.features.desired(goal, ws_.fwork.get(), ws_.f_star);
+    ws_.features.interaction(goal, ws_.f_star, ws_.fwork.get(), ws_.L_star);
+  }
   ws_.estimator->reset();
+}
+
+void Trial::measure_pose() {
+  ws_.cdMc = setup_.cdMo * cMo_.inverse();
+  const PoseNoise pn = ws_.features.pose_noise();
+  if (pn.translation_sigma > 0 || pn.rotation_sigma > 0) {
+    Vec6 n;
+    for (int j = 0; j < 6; ++j) n[j] = ziggurat::normal(rng_);
+    const SE3 noise(so3::exp(pn.rotation_sigma * n.tail<3>()), pn.translation_sigma * n.head<3>());
+    ws_.cdMc = noise * ws_.cdMc;
+  }
 }
 
 bool Trial::measure() {
@@ -104,6 +129,21 @@ bool Trial::measure() {
   const double* s_star = w.s_star.data();
   double *s = w.s.data(), *e = w.e.data();
   double px2 = 0, true2 = 0;
+  if (!w.cartesian) {  // the same image-point errors, without e: the family forms its own after the estimate
+    for (Eigen::Index u = 0; u < 2 * n; u += 2) {
+      const A2 ss = Eigen::Map<const A2>(s_star + u);
+      const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;
+      Eigen::Map<A2>(s + u) = si;
+      const A2 p = f * (si - ss), t = f * (Eigen::Map<const A2>(s_true + u) - ss);
+      const A2 p2 = p * p, t2 = t * t;
+      px2 += p2[0] + p2[1];
+      true2 += t2[0] + t2[1];
+    }
+    e_norm_px_ = std::sqrt(px2);
+    e_true_px_ = std::sqrt(true2);
+    if (w.features.reads_pose()) measure_pose();
+    return true;
+  }
   for (Eigen::Index u = 0; u < 2 * n; u += 2) {
     const A2 ss = Eigen::Map<const A2>(s_star + u);
     const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;  // Pinhole::to_normalized
@@ -146,7 +186,21 @@ Status Trial::step(TraceSink* sink) {
   // one point's matrix per point (current, desired), else from the matrix.
   const MatX6* L_hat = &w.L_star;
   Vec6 Le;
-  switch (cfg_.control.interaction) {
+  if (!w.cartesian) {
+    const FeatureView now{w.s, w.s_true, w.zhat, w.cdMc};
+    w.features.features(now, w.fwork.get(), w.f);
+    w.features.error(w.f, w.f_star, w.e);
+    e_norm_ = w.e.norm();
+    if (cfg_.control.interaction != Interaction::desired) {
+      w.features.interaction(now, w.f, w.fwork.get(), w.L);
+      L_hat = &w.L;
+    }
+    if (cfg_.control.interaction == Interaction::mean) {
+      w.L_mean = 0.5 * (w.L + w.L_star);
+      L_hat = &w.L_mean;
+    }
+    w.pinv.solve(*L_hat, w.e, Le);
+  } else switch (cfg_.control.interaction) {
     case Interaction::current:  // w.L itself is formed only if asked for (interaction_used())
       L_hat = &w.L;
       L_pending_ = true;

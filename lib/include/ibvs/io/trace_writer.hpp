@@ -1,6 +1,7 @@
 #pragma once
 // trace.csv: the spec's columns, true_error_norm_px, excitation, null_velocity_norm,
-// the estimator's extra per-point columns, then cond_L.
+// the estimator's extra per-point columns, the feature family's rows (none for
+// the spec's Cartesian points, whose features are the u_i, v_i columns), then cond_L.
 #include <string>
 #include <vector>
 
@@ -10,8 +11,9 @@
 
 namespace ibvs::io {
 
-/// Header names for a trace of this config and estimator.
-std::vector<std::string> trace_columns(Eigen::Index n_points, const DepthEstimator& est);
+/// Header names for a trace of this config, estimator and feature family.
+std::vector<std::string> trace_columns(Eigen::Index n_points, const DepthEstimator& est,
+                                       const FeatureSet& features = *cartesian_points());
 /// Formats one row (without allocating once the buffer has grown).
 void format_trace_row(const Trial& t, CsvRow& row);
 

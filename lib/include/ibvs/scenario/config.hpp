@@ -9,6 +9,7 @@
 #include "ibvs/config/json_text.hpp"
 #include "ibvs/control/control_law.hpp"
 #include "ibvs/estimation/registry.hpp"
+#include "ibvs/features/registry.hpp"
 #include "ibvs/config/params.hpp"
 #include "ibvs/geometry/se3.hpp"
 #include "ibvs/types.hpp"
@@ -26,7 +27,8 @@ struct Config {
   std::string file;  // where it was read from, for messages
   std::string name;
   Pinhole camera;
-  Points3 points;  // object frame, one per column
+  Points3 points;  // object frame, one per column: what the camera measures, for every family
+  std::shared_ptr<const FeatureSet> features = cartesian_points();  // /features: what the servo sees
   SE3 cMo;         // initial pose
   SE3 cdMo;        // desired pose
   ControlParams control;

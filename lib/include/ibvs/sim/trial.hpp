@@ -31,16 +31,22 @@ struct TrialSetup {
   }
 };
 
-/// Every buffer a trial needs, sized once for the config's point count.
+/// Every buffer a trial needs, sized once for the config's point count and feature family.
 struct Workspace {
   explicit Workspace(const Config& c);
 
   Eigen::Index n;
+  const FeatureSet& features;  // the config's family (the config owns it)
+  bool cartesian;              // features.cartesian_points(): the loop's closed-form path
+  Eigen::Index m;              // rows of the feature vector (2n for points)
   Points3 X_c;       // points in the camera frame
-  VecX s_true, z;    // true features and depths
+  VecX s_true, z;    // true image points and depths
   VecX uv;           // measured pixels (u0, v0, u1, v1, ...)
-  VecX s, e;         // measured features, error s - s*
-  VecX s_star, z_star;
+  VecX s, e;         // measured image points; the servo's error (s - s* for points, f - f* else)
+  VecX s_star, z_star;  // image points and depths at the goal
+  VecX f, f_star;       // the family's features and their goal (empty for Cartesian points: s is f)
+  SE3 cdMc;             // measured camera pose in the goal frame (families that read a pose)
+  std::unique_ptr<FeatureWork> fwork;
   VecX zhat, zstd;   // estimator output
   VecX depth_err;    // 100 |zhat - z| / z per point, of the last row emitted
   VecX unc;          // estimator's relative uncertainties (active estimation)
@@ -120,6 +126,8 @@ class Trial {
 
  private:
   bool measure();
+  /// The measured pose cdMc (pose-based families): the simulation's, times the configured noise.
+  void measure_pose();
   /// The workspace's depth_err (100 |zhat - z| / z per point) for this row, and their mean and max.
   std::pair<double, double> update_depth_errors();
   /// v_ from the large projection law plus the active term, Le = pinv(L_hat) e; returns the gain.
