@@ -289,4 +289,57 @@ TEST_CASE("validate names what a family cannot take", "[features]") {
   j["features"] = {{"type", "2half"}};
   j["points"] = nlohmann::json::array();
   refused(j, "/points", "at least 1 point");
+
+  // lines and circle bring their own points.
+  j = base_config();
+  j["features"] = {{"type", "lines"}, {"lines", {{{0, 0, 0}, {0.1, 0, 0}}, {{0, 0, 0}, {0, 0.1, 0}}}}};
+  refused(j, "/points", "brings its own points");
+  j.erase("points");
+  j["features"]["lines"][1][1] = {0, 0, 0};
+  refused(j, "/features/lines/1", "two different points");
+  j["features"]["lines"] = nlohmann::json::array();
+  refused(j, "/features/lines", "non-empty array");
+  j["features"] = {{"type", "circle"}, {"circle", {{"center", {0, 0, 0}}, {"normal", {0, 0, 0}}, {"radius", 0.1}}}};
+  refused(j, "/features/circle/normal", "non-zero normal");
+  j["features"]["circle"]["normal"] = {0, 0, 1};
+  j["features"]["contour_points"] = 4;
+  refused(j, "/features/contour_points", "");
+  j["features"].erase("contour_points");
+  j["features"]["circle"].erase("radius");
+  refused(j, "/features/circle/radius", "missing");
+}
+
+TEST_CASE("lines and a circle: their own points are the measured ones, and any estimator serves", "[features]") {
+  auto j = base_config();
+  j.erase("points");
+  j["estimator"] = {{"type", "ekf"}};
+  j["features"] = {{"type", "lines"},
+                   {"lines", {{{-0.1, 0.1, 0}, {-0.1, -0.1, 0}}, {{-0.1, -0.1, 0}, {0.1, -0.1, 0}},
+                              {{0.1, 0.1, 0}, {0.1, -0.1, 0}}, {{-0.1, 0.1, 0}, {0.1, 0.1, 0}}}}};
+  const Config lc = parse(j);
+  CHECK(lc.points.cols() == 8);  // two points a line
+  CHECK(lc.points.col(2) == Vec3(-0.1, -0.1, 0));
+  const Run lr = run(lc);
+  CHECK(lr.r.status == Status::converged);
+  CHECK(lr.r.depth_error_pct_max < 1.0);
+
+  j["features"] = {{"type", "circle"},
+                   {"circle", {{"center", {0.02, 0, 0}}, {"normal", {0, 0, 2}}, {"radius", 0.08}}},
+                   {"contour_points", 12}};
+  const Config cc = parse(j);
+  REQUIRE(cc.points.cols() == 12);
+  for (Eigen::Index k = 0; k < 12; ++k) {  // on the circle: in its plane, at its radius from its centre
+    CHECK(cc.points(2, k) == Approx(0).margin(1e-15));
+    CHECK((cc.points.col(k) - Vec3(0.02, 0, 0)).norm() == Approx(0.08));
+  }
+  const Run cr = run(cc);
+  CHECK(cr.r.status == Status::converged);
+  // At the end the ellipse is the goal's: a fronto-parallel circle at 0.9 m, radius 0.08,
+  // centre 0.02 m off the axis: xc = 0.02 / 0.9, n20 = n02 = r^2 / (4 Z^2), n11 = 0.
+  const VecX& f = cr.f.back();
+  CHECK(f[0] == Approx(0.02 / 0.9).margin(1e-4));
+  CHECK(f[1] == Approx(0).margin(1e-4));
+  CHECK(f[2] == Approx(0.08 * 0.08 / (4 * 0.81)).margin(1e-5));
+  CHECK(f[3] == Approx(0).margin(1e-5));
+  CHECK(f[4] == Approx(0.08 * 0.08 / (4 * 0.81)).margin(1e-5));
 }

@@ -82,3 +82,13 @@ TEST_CASE("ViSP 3.5 image moments of points (servoMomentPoints) and another scen
   compare_with_visp("moments-example");
   compare_with_visp("moments-other");
 }
+
+TEST_CASE("ViSP 3.5 lines (servoSimuSquareLine2DCamVelocityDisplay) and another scene", "[visp][features]") {
+  compare_with_visp("lines-example");
+  compare_with_visp("lines-other");
+}
+
+TEST_CASE("ViSP 3.5 a circle's ellipse (servoSimuCircle2DCamVelocity) and another scene", "[visp][features]") {
+  compare_with_visp("circle-example");
+  compare_with_visp("circle-other");
+}

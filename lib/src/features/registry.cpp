@@ -9,7 +9,9 @@
   X(sphere)                       \
   X(pbvs)                         \
   X(two_half)                     \
-  X(image_moments)
+  X(image_moments)                \
+  X(lines)                        \
+  X(circle)
 
 namespace ibvs {
 

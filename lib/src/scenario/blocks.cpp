@@ -29,9 +29,9 @@ const Fields<Config>& top_fields() {
   static const F f{
       F::text("name", &Config::name, "\"ibvs\"", "Experiment name, copied into summaries."),
       F::other("camera", Kind::object, "", "Pinhole intrinsics and image size (see /camera)."),
-      F::other("points", Kind::array, "", "Object-frame points [[X, Y, Z], ...] in metres, at least 3; or {\"file\": \"pts.csv\"}, a file of X Y Z lines (commas or blanks, # comments, a header line allowed; relative to the config's folder); or a generator {\"generator\": \"grid\" | \"cloud\", ...} (see /points)."),
+      F::other("points", Kind::array, "null", "Object-frame points [[X, Y, Z], ...] in metres, at least 3 (required, except for the feature families that bring their own: lines, circle); or {\"file\": \"pts.csv\"}, a file of X Y Z lines (commas or blanks, # comments, a header line allowed; relative to the config's folder); or a generator {\"generator\": \"grid\" | \"cloud\", ...} (see /points)."),
       F::other("features", Kind::object, "{\"type\": \"points\"}",
-               "What the servo sees: points (the spec's x, y), polar, sphere, pbvs, 2half (see /features (NAME))."),
+               "What the servo sees: points (the spec's x, y), polar, sphere, pbvs, 2half, moments, lines, circle (docs/features.md)."),
       F::other("initial_pose", Kind::object, "", "cMo at the start (see /initial_pose)."),
       F::other("desired_pose", Kind::object, "", "cMo at the goal; the desired image is taken there."),
       F::other("control", Kind::object, "{}", "Control law, step and stopping rules (see /control)."),

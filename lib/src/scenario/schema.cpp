@@ -205,6 +205,14 @@ ojson config_schema() {
   }
   s["required"] = required;
   s["properties"] = props;
+  // /points: required unless the feature family brings its own (lines, circle).
+  ojson own = ojson::array();
+  for (const FeatureInfo* f : all_features())
+    if (f->own_points) own.push_back(std::string(f->name));
+  s["allOf"] = {{{"if", {{"required", {"features"}},
+                         {"properties", {{"features", {{"required", {"type"}}, {"properties", {{"type", {{"enum", own}}}}}}}}}}},
+                 {"then", {{"not", {{"required", {"points"}}}}}},
+                 {"else", {{"required", {"points"}}}}}};
   s["$defs"] = {{"vec3", {{"type", "array"}, {"minItems", 3}, {"maxItems", 3}, {"items", {{"type", "number"}}}}},
                 {"pose", pose_def()}};
   return s;
