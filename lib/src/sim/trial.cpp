@@ -56,6 +56,49 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   ws_.estimator->reset();
 }
 
+bool Trial::measure_features() {
+  // The image-point errors of measure(), without e: the family forms its own after the estimate.
+  auto& w = ws_;
+  using A2 = Eigen::Array2d;
+  const Pinhole& cam = cfg_.camera;
+  const A2 c(cam.cx, cam.cy), f(cam.fx, cam.fy);
+  const double *s_star = w.s_star.data(), *uvm = w.uv.data(), *s_true = w.s_true.data();
+  double* s = w.s.data();
+  double px2 = 0, true2 = 0;
+  for (Eigen::Index u = 0; u < 2 * w.n; u += 2) {
+    const A2 ss = Eigen::Map<const A2>(s_star + u);
+    const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;
+    Eigen::Map<A2>(s + u) = si;
+    const A2 p = f * (si - ss), t = f * (Eigen::Map<const A2>(s_true + u) - ss);
+    const A2 p2 = p * p, t2 = t * t;
+    px2 += p2[0] + p2[1];
+    true2 += t2[0] + t2[1];
+  }
+  e_norm_px_ = std::sqrt(px2);
+  e_true_px_ = std::sqrt(true2);
+  if (w.features.reads_pose()) measure_pose();
+  return true;
+}
+
+const MatX6* Trial::solve_features(Vec6& Le) {
+  auto& w = ws_;
+  const FeatureView now{w.s, w.s_true, w.zhat, w.cdMc};
+  w.features.features(now, w.fwork.get(), w.f);
+  w.features.error(w.f, w.f_star, w.e);
+  e_norm_ = w.e.norm();
+  const MatX6* L_hat = &w.L_star;
+  if (cfg_.control.interaction != Interaction::desired) {
+    w.features.interaction(now, w.f, w.fwork.get(), w.L);
+    L_hat = &w.L;
+  }
+  if (cfg_.control.interaction == Interaction::mean) {
+    w.L_mean = 0.5 * (w.L + w.L_star);
+    L_hat = &w.L_mean;
+  }
+  w.pinv.solve(*L_hat, w.e, Le);
+  return L_hat;
+}
+
 void Trial::measure_pose() {
   ws_.cdMc = setup_.cdMo * cMo_.inverse();
   const PoseNoise pn = ws_.features.pose_noise();
@@ -129,21 +172,7 @@ bool Trial::measure() {
   const double* s_star = w.s_star.data();
   double *s = w.s.data(), *e = w.e.data();
   double px2 = 0, true2 = 0;
-  if (!w.cartesian) {  // the same image-point errors, without e: the family forms its own after the estimate
-    for (Eigen::Index u = 0; u < 2 * n; u += 2) {
-      const A2 ss = Eigen::Map<const A2>(s_star + u);
-      const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;
-      Eigen::Map<A2>(s + u) = si;
-      const A2 p = f * (si - ss), t = f * (Eigen::Map<const A2>(s_true + u) - ss);
-      const A2 p2 = p * p, t2 = t * t;
-      px2 += p2[0] + p2[1];
-      true2 += t2[0] + t2[1];
-    }
-    e_norm_px_ = std::sqrt(px2);
-    e_true_px_ = std::sqrt(true2);
-    if (w.features.reads_pose()) measure_pose();
-    return true;
-  }
+  if (!w.cartesian) return measure_features();  // out of line: the point path's code stays as it was
   for (Eigen::Index u = 0; u < 2 * n; u += 2) {
     const A2 ss = Eigen::Map<const A2>(s_star + u);
     const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;  // Pinhole::to_normalized
@@ -186,21 +215,9 @@ Status Trial::step(TraceSink* sink) {
   // one point's matrix per point (current, desired), else from the matrix.
   const MatX6* L_hat = &w.L_star;
   Vec6 Le;
-  if (!w.cartesian) {
-    const FeatureView now{w.s, w.s_true, w.zhat, w.cdMc};
-    w.features.features(now, w.fwork.get(), w.f);
-    w.features.error(w.f, w.f_star, w.e);
-    e_norm_ = w.e.norm();
-    if (cfg_.control.interaction != Interaction::desired) {
-      w.features.interaction(now, w.f, w.fwork.get(), w.L);
-      L_hat = &w.L;
-    }
-    if (cfg_.control.interaction == Interaction::mean) {
-      w.L_mean = 0.5 * (w.L + w.L_star);
-      L_hat = &w.L_mean;
-    }
-    w.pinv.solve(*L_hat, w.e, Le);
-  } else switch (cfg_.control.interaction) {
+  if (!w.cartesian)
+    L_hat = solve_features(Le);
+  else switch (cfg_.control.interaction) {
     case Interaction::current:  // w.L itself is formed only if asked for (interaction_used())
       L_hat = &w.L;
       L_pending_ = true;

@@ -126,6 +126,10 @@ class Trial {
 
  private:
   bool measure();
+  /// measure()'s end for a family other than Cartesian points: s and the pixel errors.
+  [[gnu::noinline]] bool measure_features();
+  /// The family's s, e = s - s* and ||e||, L_hat by control.interaction, and Le = pinv(L_hat) e.
+  [[gnu::noinline]] const MatX6* solve_features(Vec6& Le);
   /// The measured pose cdMc (pose-based families): the simulation's, times the configured noise.
   void measure_pose();
   /// The workspace's depth_err (100 |zhat - z| / z per point) for this row, and their mean and max.
