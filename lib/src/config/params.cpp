@@ -39,6 +39,8 @@ const config::Fields<MonteCarloParams>& monte_carlo_fields() {
       F::number("point_sigma", &M::point_sigma, "0", "Std. dev. of Gaussian noise on each coordinate of each object point, drawn per trial, m; the desired image is that of the perturbed object.", at_least(0)),
       F::number("image_margin_px", &M::image_margin_px, "0", "A start is possible only when every point projects at least this far inside the image at both poses, px.", at_least(0)),
       F::integer("max_redraws", &M::max_redraws, "1000", "Impossible starts redrawn (from the same stream) before the trial is given up with status error.", within(0, 1e6)),
+      F::number("calibration_focal_sigma", &M::calibration_focal_sigma, "0", "Std. dev. sigma of the error of each focal length of the camera the controller and the estimators believe, drawn per trial on top of /calibration_error as f exp(sigma n) (0.05: about 5 %).", within(0, 0.5)),
+      F::number("calibration_center_sigma_px", &M::calibration_center_sigma, "0", "Std. dev. of the error of each coordinate of the believed principal point, drawn per trial, px.", at_least(0)),
   };
   return f;
 }

@@ -37,6 +37,10 @@ const Fields<Config>& top_fields() {
       F::other("control", Kind::object, "{}", "Control law, step and stopping rules (see /control)."),
       F::other("estimator", Kind::object, "{\"type\": \"true\"}", "Depth estimator (see `ibvs estimators`)."),
       F::other("noise", Kind::object, "{}", "Measurement and actuation noise (see /noise)."),
+      F::other("calibration_error", Kind::object, "null",
+               "Errors of the camera the controller and the estimators believe (see /calibration_error)."),
+      F::other("hand_eye_error", Kind::object, "null",
+               "A pose cMc': the frame the twist moves (c) seen from the one the controller commands (c'); translation and one rotation key, as a pose (see /initial_pose)."),
       F::integer("seed", &Config::seed, "1", "Seed of every random draw; trial k uses the stream (seed, k).", within(0, 4.6e18)),
       F::other("monte_carlo", Kind::object, "null", "Per-trial perturbations of `ibvs mc` (see /monte_carlo)."),
       F::other("sweep", Kind::object, "null", "Keys `ibvs sweep` varies (see /sweep)."),
@@ -136,6 +140,18 @@ const Fields<ActiveEstimation>& active_estimation_fields() {
   return f;
 }
 
+const Fields<CalibrationError>& calibration_error_fields() {
+  using F = Fields<CalibrationError>;
+  using E = CalibrationError;
+  static const F f{
+      F::number("fx_rel", &E::fx_rel, "0", "Relative error of the believed fx: fx (1 + fx_rel).", within_open(-1, 1, true, false)),
+      F::number("fy_rel", &E::fy_rel, "0", "Relative error of the believed fy.", within_open(-1, 1, true, false)),
+      F::number("cx_px", &E::cx_px, "0", "Error of the believed cx, px."),
+      F::number("cy_px", &E::cy_px, "0", "Error of the believed cy, px."),
+  };
+  return f;
+}
+
 const Fields<NoiseParams>& noise_fields() {
   using F = Fields<NoiseParams>;
   static const F f{
@@ -145,6 +161,9 @@ const Fields<NoiseParams>& noise_fields() {
                at_least(0)),
       F::number("outlier_probability", &NoiseParams::outlier_probability, "0",
                 "Probability that a measured point is replaced by a uniform draw in the image.", within(0, 1)),
+      F::number("quantization_px", &NoiseParams::quantization_px, "0",
+                "Measured pixels rounded to a grid of this pitch after the noise, as a detector of that resolution (1: whole pixels); 0 = off.",
+                at_least(0)),
   };
   return f;
 }
@@ -160,6 +179,7 @@ std::span<const Block> core_blocks() {
       {"/control/active_estimation", "Active depth estimation (Spica, Robuffo Giordano & Chaumette 2017)",
        active_estimation_fields().table()},
       {"/noise", "Noise", noise_fields().table()},
+      {"/calibration_error", "The camera the controller and the estimators believe", calibration_error_fields().table()},
       {"/monte_carlo", "Monte Carlo perturbations, drawn per trial", experiment::monte_carlo_keys()},
       {"/points (grid)", "Point generator: planar grid", experiment::grid_keys()},
       {"/points (cloud)", "Point generator: random cloud in a box", experiment::cloud_keys()},

@@ -341,6 +341,16 @@ Config parse(const json& j, const std::string& file) {
       r.check_unknown();
     }
   }
+  if (const json* cj = top.raw("calibration_error"); cj && !cj->is_null()) {
+    ObjectReader r(cj, "/calibration_error", calibration_error_fields().table(), d);
+    calibration_error_fields().read(r, c.calibration);
+    r.check_unknown();
+  }
+  c.believed_camera = c.calibration.applied_to(c.camera);
+  if (const json* hj = top.raw("hand_eye_error"); hj && !hj->is_null()) {
+    c.hand_eye = read_pose(hj, "/hand_eye_error", d);
+    c.hand_eye_error = true;
+  }
   c.monte_carlo = experiment::read_monte_carlo(top.raw("monte_carlo"), d);
   c.sweep = experiment::read_sweep(top.raw("sweep"), d);
   top.check_unknown();

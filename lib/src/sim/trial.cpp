@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include "ibvs/random/ziggurat.hpp"
@@ -35,7 +36,7 @@ Workspace::Workspace(const Config& c)
       zhat(n), zstd(n), depth_err(n), unc(n),
       L(m, 6), L_star(m, 6), L_mean(m, 6),
       pinv(m),
-      estimator(c.make_estimator(EstimatorSetup{c.camera, n, c.noise.pixel_sigma, c.control.dt,
+      estimator(c.make_estimator(EstimatorSetup{c.believed_camera, n, c.noise.pixel_sigma, c.control.dt,
                                                          c.noise.velocity_sigma_v, c.noise.velocity_sigma_w})) {
   extras.resize(static_cast<Eigen::Index>(estimator->extra_columns().size()), n);
 }
@@ -45,6 +46,12 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   // The desired image: features and depths at cdMo, and L* built from them once.
   for (Eigen::Index i = 0; i < ws_.n; ++i) ws_.X_c.col(i) = setup.cdMo.act(setup.points.col(i));
   project(ws_.X_c, ws_.s_star, ws_.z_star);
+  const Pinhole& cam = c.camera;
+  const Pinhole& bel = setup.believed;
+  miscalibrated_ = bel.fx != cam.fx || bel.fy != cam.fy || bel.cx != cam.cx || bel.cy != cam.cy;
+  if (miscalibrated_)  // the goal image as the controller reads it: its pixels through the believed camera
+    for (Eigen::Index i = 0; i < ws_.n; ++i)
+      ws_.s_star.segment<2>(2 * i) = bel.to_normalized(cam.to_pixel(ws_.s_star.segment<2>(2 * i)));
   if (ws_.cartesian) {
     stack_interaction(ws_.s_star, ws_.z_star, ws_.L_star);
   } else {
@@ -60,7 +67,7 @@ bool Trial::measure_features() {
   // The image-point errors of measure(), without e: the family forms its own after the estimate.
   auto& w = ws_;
   using A2 = Eigen::Array2d;
-  const Pinhole& cam = cfg_.camera;
+  const Pinhole& cam = setup_.believed;
   const A2 c(cam.cx, cam.cy), f(cam.fx, cam.fy);
   const double *s_star = w.s_star.data(), *uvm = w.uv.data(), *s_true = w.s_true.data();
   double* s = w.s.data();
@@ -142,6 +149,12 @@ bool Trial::measure() {
   // Fixed order of draws: per point, pixel noise (u, v), then the outlier test.
   // The noise normals are the ziggurat's: one 64-bit draw each, a quarter of
   // the polar method's time (docs/performance.md).
+  // With a calibration error, the noise-free image as the controller would read it.
+  const Pinhole bel = setup_.believed;
+  if (miscalibrated_)
+    for (Eigen::Index i = 0; i < n; ++i)
+      Eigen::Map<Vec2>(s_true + 2 * i) = bel.to_normalized(Eigen::Map<const Vec2>(uvm + 2 * i));
+
   const NoiseParams& nz = cfg_.noise;
   const bool noisy = nz.pixel_sigma > 0 || nz.outlier_probability > 0;
   if (noisy) {
@@ -164,11 +177,16 @@ bool Trial::measure() {
     }
     rng_ = rng;
   }
+  if (nz.quantization_px > 0) {  // a detector of that resolution: the pixel grid, after the noise
+    const double q = nz.quantization_px;
+    for (Eigen::Index u = 0; u < 2 * n; ++u) uvm[u] = q * std::round(uvm[u] / q);
+  }
 
-  // s = to_normalized(uv), e = s - s*, and the pixel norms, u and v in the two
-  // lanes of one Array2d (each lane the same operations as written per coordinate).
+  // s = to_normalized(uv) with the believed camera, e = s - s*, and the pixel
+  // norms, u and v in the two lanes of one Array2d (each lane the same
+  // operations as written per coordinate).
   using A2 = Eigen::Array2d;
-  const A2 c(cam.cx, cam.cy), f(cam.fx, cam.fy);
+  const A2 c(bel.cx, bel.cy), f(bel.fx, bel.fy);
   const double* s_star = w.s_star.data();
   double *s = w.s.data(), *e = w.e.data();
   double px2 = 0, true2 = 0;
@@ -267,12 +285,19 @@ Status Trial::step(TraceSink* sink) {
       for (int j = 0; j < 3; ++j) v_exec[j] += nz.velocity_sigma_v * ziggurat::normal(rng_);
     if (nz.velocity_sigma_w > 0)
       for (int j = 3; j < 6; ++j) v_exec[j] += nz.velocity_sigma_w * ziggurat::normal(rng_);
+    if (cfg_.hand_eye_error) {  // the twist moves c', cMc' = (R, t) from the camera: v_c = Ad(cMc') v_c'
+      const Mat3& R = cfg_.hand_eye.rotation();
+      const Vec3 w = R * v_exec.tail<3>();
+      v_exec.head<3>() = R * v_exec.head<3>() + cfg_.hand_eye.translation().cross(w);
+      v_exec.tail<3>() = w;
+    }
     const double dt = cfg_.control.dt;
     const SE3 cprevMc = SE3::exp(v_exec * dt);
     const SE3 cMcprev = cprevMc.inverse();
     cMo_ = cMcprev * cMo_;
     path_ += cprevMc.translation().norm();
-    cMc_prev_ = actuation_noise ? SE3::exp(v_ * dt).inverse() : cMcprev;  // commanded motion
+    // The estimators know the commanded motion, not the executed one.
+    cMc_prev_ = actuation_noise || cfg_.hand_eye_error ? SE3::exp(v_ * dt).inverse() : cMcprev;
     v_prev_ = v_;
     ++k_;
   }

@@ -26,6 +26,8 @@ struct MonteCarloParams {
   double point_sigma = 0;                // m, per coordinate of each object point
   double image_margin_px = 0;            // a possible start keeps every point this far inside the image
   int max_redraws = 1000;                // impossible starts tolerated before the trial is an error
+  double calibration_focal_sigma = 0;     // relative, per focal length of the believed camera
+  double calibration_center_sigma = 0;    // px, per coordinate of the believed principal point
 };
 
 /// /points given as an object: a planar grid or a random cloud in a box.

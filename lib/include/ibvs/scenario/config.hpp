@@ -21,12 +21,30 @@ struct NoiseParams {
   double velocity_sigma_v = 0;     // m/s, per translational component
   double velocity_sigma_w = 0;     // rad/s, per rotational component
   double outlier_probability = 0;  // per point and iteration
+  double quantization_px = 0;      // measured pixels rounded to this grid (0: off)
+};
+
+/// The intrinsics the controller and the estimators believe, as errors of the
+/// true camera's: fx (1 + fx_rel), fy (1 + fy_rel), cx + cx_px, cy + cy_px.
+struct CalibrationError {
+  double fx_rel = 0, fy_rel = 0;
+  double cx_px = 0, cy_px = 0;
+  Pinhole applied_to(Pinhole c) const {
+    c.fx *= 1 + fx_rel, c.fy *= 1 + fy_rel, c.cx += cx_px, c.cy += cy_px;
+    return c;
+  }
 };
 
 struct Config {
   std::string file;  // where it was read from, for messages
   std::string name;
-  Pinhole camera;
+  Pinhole camera;             // the true camera: what projects the points
+  CalibrationError calibration;  // /calibration_error: the camera the controller believes
+  Pinhole believed_camera;    // camera with the calibration error (the same when there is none)
+  /// /hand_eye_error: cMc', the frame the twist is executed in (c) against the
+  /// one the controller commands (c'); identity when absent.
+  SE3 hand_eye;
+  bool hand_eye_error = false;
   Points3 points;  // object frame, one per column: what the camera measures, for every family
   std::shared_ptr<const FeatureSet> features = cartesian_points();  // /features: what the servo sees
   SE3 cMo;         // initial pose

@@ -25,9 +25,10 @@ struct TrialSetup {
   SE3 cMo;         // initial pose
   SE3 cdMo;        // desired pose
   std::uint64_t trial = 0;
+  Pinhole believed;  // the intrinsics the controller converts pixels with
 
   static TrialSetup nominal(const Config& c, std::uint64_t trial = 0) {
-    return {c.points, c.cMo, c.cdMo, trial};
+    return {c.points, c.cMo, c.cdMo, trial, c.believed_camera};
   }
 };
 
@@ -153,6 +154,7 @@ class Trial {
   const MatX6* L_used_ = nullptr;     // the workspace matrix the law read at this iteration
   mutable bool L_pending_ = false;    // L_used_ is ws_.L, not formed yet
   Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
+  bool miscalibrated_ = false;        // setup_.believed differs from the true camera
   RowSummary last_;
   Status status_ = Status::running;
   std::string reason_;

@@ -1,5 +1,6 @@
 #include "ibvs/experiment/planning/draw.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -56,6 +57,7 @@ bool trials_can_differ(const Config& c, std::string* why) {
   const NoiseParams& n = c.noise;
   const bool perturbed = m.initial_translation_sigma > 0 || m.initial_rotation_sigma > 0 ||
                          m.desired_translation_sigma > 0 || m.desired_rotation_sigma > 0 || m.point_sigma > 0 ||
+                         m.calibration_focal_sigma > 0 || m.calibration_center_sigma > 0 ||
                          (c.point_generator.kind == PointGenerator::Kind::cloud && c.point_generator.resample);
   const bool noisy = n.pixel_sigma > 0 || n.velocity_sigma_v > 0 || n.velocity_sigma_w > 0 || n.outlier_probability > 0;
   const Workspace ws(c);  // the estimator as the trials build it
@@ -87,6 +89,14 @@ DrawnSetup draw_trial_setup(const Config& c, std::uint64_t k) {
     if (possible_start(c, s.points, s.cMo, m.image_margin_px, &out.reason) &&
         possible_start(c, s.points, s.cdMo, m.image_margin_px, &out.reason)) {
       out.reason.clear();
+      // After the start's draws, so a calibration sigma leaves every start as it was.
+      if (m.calibration_focal_sigma > 0 || m.calibration_center_sigma > 0) {
+        double n[4];
+        for (double& x : n) x = rng.normal();
+        Pinhole& b = s.believed;  // log-normal focal errors: always positive, about 1 + sigma n when small
+        b.fx *= std::exp(m.calibration_focal_sigma * n[0]), b.fy *= std::exp(m.calibration_focal_sigma * n[1]);
+        b.cx += m.calibration_center_sigma * n[2], b.cy += m.calibration_center_sigma * n[3];
+      }
       return out;
     }
     if (attempt >= m.max_redraws) {

@@ -1,0 +1,158 @@
+// The camera the controller believes: a calibration error, a hand-eye error
+// and quantized pixels, each against a computation by hand; zero errors give
+// the bytes of a config without them; Monte Carlo draws of the calibration
+// leave every trial's start as it was.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/SVD>
+
+#include "ibvs/experiment/planning/draw.hpp"
+#include "ibvs/features/interaction.hpp"
+#include "ibvs/geometry/so3.hpp"
+#include "ibvs/scenario/config.hpp"
+#include "ibvs/sim/trial.hpp"
+#include "support/trace_rows.hpp"
+
+using namespace ibvs;
+
+namespace {
+
+nlohmann::json base() {
+  return nlohmann::json::parse(R"({
+    "camera": {"fx": 800, "fy": 780, "cx": 320, "cy": 240, "width": 640, "height": 480},
+    "points": [[-0.1, -0.1, 0], [0.12, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.08, 0.02]],
+    "initial_pose": {"translation": [0.05, -0.04, 1.3], "thetau_deg": [8, -6, 25]},
+    "desired_pose": {"translation": [0, 0, 0.9], "thetau_deg": [0, 0, 0]},
+    "control": {"gain": 0.6, "max_iterations": 600}
+  })");
+}
+
+Config parse(const nlohmann::json& j) { return config::parse(j, "test.json"); }
+
+struct States final : TraceSink {
+  std::vector<Twist> v;
+  std::vector<SE3> pose;
+  std::vector<VecX> uv;
+  void row(const Trial& t) override {
+    v.push_back(t.velocity());
+    pose.push_back(t.cMo());
+    uv.push_back(t.workspace().uv);
+  }
+};
+
+States run(const Config& c, TrialResult* r = nullptr) {
+  States s;
+  Workspace ws(c);
+  const TrialSetup setup = TrialSetup::nominal(c);
+  const TrialResult res = run_trial(c, ws, setup, &s);
+  if (r) *r = res;
+  return s;
+}
+
+std::vector<std::vector<std::string>> rows(const Config& c) {
+  test::TraceRows t;
+  Workspace ws(c);
+  const TrialSetup setup = TrialSetup::nominal(c);
+  run_trial(c, ws, setup, &t);
+  return t.rows;
+}
+
+}  // namespace
+
+TEST_CASE("zero calibration and hand-eye errors and no quantization give the bytes of a config without them",
+          "[camera_errors]") {
+  auto j = base();
+  j["noise"] = {{"pixel_sigma", 0.4}};
+  j["estimator"] = {{"type", "ekf"}};
+  const auto plain = rows(parse(j));
+  j["calibration_error"] = {{"fx_rel", 0}, {"fy_rel", 0}, {"cx_px", 0}, {"cy_px", 0}};
+  j["hand_eye_error"] = {{"translation", {0, 0, 0}}, {"thetau_deg", {0, 0, 0}}};
+  j["noise"]["quantization_px"] = 0;
+  CHECK(rows(parse(j)) == plain);
+}
+
+TEST_CASE("a calibration error: the twist is the one computed by hand from the believed camera", "[camera_errors]") {
+  auto j = base();
+  j["calibration_error"] = {{"fx_rel", 0.1}, {"fy_rel", -0.05}, {"cx_px", 8}, {"cy_px", -6}};
+  const Config c = parse(j);
+  TrialResult r;
+  const States s = run(c, &r);
+  CHECK(r.status == Status::converged);  // 10 % focal errors: IBVS still converges (Malis 2004)
+  // Row 0 by hand: pixels of the true camera, read with the believed one.
+  const double fx = 800, fy = 780, cx = 320, cy = 240;
+  const double bfx = 880, bfy = 741, bcx = 328, bcy = 234;
+  VecX sb(8), ssb(8), Z(4);
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 X = c.cMo.act(c.points.col(i)), Xd = c.cdMo.act(c.points.col(i));
+    const double u = cx + fx * X.x() / X.z(), v = cy + fy * X.y() / X.z();
+    const double ud = cx + fx * Xd.x() / Xd.z(), vd = cy + fy * Xd.y() / Xd.z();
+    sb[2 * i] = (u - bcx) / bfx, sb[2 * i + 1] = (v - bcy) / bfy;
+    ssb[2 * i] = (ud - bcx) / bfx, ssb[2 * i + 1] = (vd - bcy) / bfy;
+    Z[i] = X.z();  // the estimator is "true"
+  }
+  MatX6 L(8, 6);
+  stack_interaction(sb, Z, L);
+  const VecX e = sb - ssb;
+  const Vec6 v = -0.6 * Eigen::JacobiSVD<MatX>(L, Eigen::ComputeThinU | Eigen::ComputeThinV).solve(e);
+  CHECK((s.v[0] - v).norm() < 1e-12 * v.norm());
+  // The servo converges where the believed image equals the goal read the same way: the true image.
+  const SE3 end = s.pose.back();
+  CHECK((end.translation() - c.cdMo.translation()).norm() < 1e-4);
+}
+
+TEST_CASE("a hand-eye error: the camera moves by the adjoint of the commanded twist", "[camera_errors]") {
+  auto j = base();
+  j["hand_eye_error"] = {{"translation", {0.02, -0.01, 0.03}}, {"thetau_deg", {0, 0, 30}}};
+  const Config c = parse(j);
+  TrialResult r;
+  const States s = run(c, &r);
+  CHECK(r.status == Status::converged);
+  // Ad(cMc') = [R, [t]x R; 0, R], written out here from R and t.
+  const Mat3 R = so3::exp(Vec3(0, 0, 30 * M_PI / 180));
+  const Vec3 t(0.02, -0.01, 0.03);
+  Mat6 Ad = Mat6::Zero();
+  Ad.topLeftCorner<3, 3>() = R;
+  Ad.topRightCorner<3, 3>() = so3::hat(t) * R;
+  Ad.bottomRightCorner<3, 3>() = R;
+  for (std::size_t k = 0; k + 1 < 5; ++k) {
+    const SE3 expected = SE3::exp(Ad * s.v[k] * c.control.dt).inverse() * s.pose[k];
+    CHECK((s.pose[k + 1].translation() - expected.translation()).norm() < 1e-14);
+    CHECK((s.pose[k + 1].rotation() - expected.rotation()).norm() < 1e-14);
+  }
+}
+
+TEST_CASE("quantized pixels: every measured coordinate is on the grid, with noise", "[camera_errors]") {
+  for (const double q : {1.0, 0.25, 3.0}) {
+    INFO("quantization_px " << q);
+    auto j = base();
+    j["noise"] = {{"pixel_sigma", 0.3}, {"quantization_px", q}};
+    j["control"]["max_iterations"] = 60;
+    const States s = run(parse(j));
+    REQUIRE(s.uv.size() > 10);
+    for (const VecX& uv : s.uv)
+      for (Eigen::Index i = 0; i < uv.size(); ++i) CHECK(std::remainder(uv[i], q) == 0);
+  }
+}
+
+TEST_CASE("Monte Carlo calibration draws: log-normal focal errors, the starts unchanged", "[camera_errors]") {
+  auto j = base();
+  j["monte_carlo"] = {{"initial_translation_sigma", 0.02}};
+  const Config plain = parse(j);
+  j["monte_carlo"]["calibration_focal_sigma"] = 0.05;
+  j["monte_carlo"]["calibration_center_sigma_px"] = 4;
+  const Config drawn = parse(j);
+  double s2 = 0, c2 = 0;
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) {
+    const TrialSetup a = experiment::trial_setup(plain, k), b = experiment::trial_setup(drawn, k);
+    CHECK(a.cMo.translation() == b.cMo.translation());  // common random numbers
+    CHECK(a.believed.fx == 800);
+    s2 += std::pow(std::log(b.believed.fx / 800), 2) + std::pow(std::log(b.believed.fy / 780), 2);
+    c2 += std::pow(b.believed.cx - 320, 2) + std::pow(b.believed.cy - 240, 2);
+  }
+  CHECK(std::sqrt(s2 / (2 * n)) == Approx(0.05).epsilon(0.05));
+  CHECK(std::sqrt(c2 / (2 * n)) == Approx(4).epsilon(0.05));
+}
