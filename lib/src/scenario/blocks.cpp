@@ -96,6 +96,12 @@ const Fields<Config>& control_fields() {
                 {{"classic", ControlLaw::classic}, {"large_projection", ControlLaw::large_projection}}),
       F::other("large_projection", Kind::object, "{}", "Switch of the large projection law (see /control/large_projection)."),
       F::other("active_estimation", Kind::object, "{}", "Null-space motion that excites depth estimation; needs law large_projection (see /control/active_estimation)."),
+      F::integer("measurement_delay", via(&Config::control, &C::measurement_delay), "0",
+                 "Frames between an image and its use: at iteration k the controller and the estimators see the image taken at k - d; before the first one arrives the camera holds still.",
+                 within(0, 1000)),
+      F::integer("command_delay", via(&Config::control, &C::command_delay), "0",
+                 "Frames between a twist and its execution: over [k, k + 1) the robot executes the twist computed at k - d (zero before); the estimators integrate the twists as commanded.",
+                 within(0, 1000)),
   };
   return f;
 }

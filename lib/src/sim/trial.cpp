@@ -39,6 +39,11 @@ Workspace::Workspace(const Config& c)
       estimator(c.make_estimator(EstimatorSetup{c.believed_camera, n, c.noise.pixel_sigma, c.control.dt,
                                                          c.noise.velocity_sigma_v, c.noise.velocity_sigma_w})) {
   extras.resize(static_cast<Eigen::Index>(estimator->extra_columns().size()), n);
+  if (const int d = c.control.measurement_delay; d > 0) {
+    in_flight.resize(static_cast<std::size_t>(d) + 1);
+    for (PastFrame& f : in_flight) f = {VecX(2 * n), VecX(2 * n), VecX(n), VecX(m)};
+  }
+  if (const int d = c.control.command_delay; d > 0) commands.assign(static_cast<std::size_t>(d) + 1, Twist::Zero());
 }
 
 Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
@@ -49,6 +54,7 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   const Pinhole& cam = c.camera;
   const Pinhole& bel = setup.believed;
   miscalibrated_ = bel.fx != cam.fx || bel.fy != cam.fy || bel.cx != cam.cx || bel.cy != cam.cy;
+  command_errors_ = c.control.command_delay > 0 || c.hand_eye_error;
   if (miscalibrated_)  // the goal image as the controller reads it: its pixels through the believed camera
     for (Eigen::Index i = 0; i < ws_.n; ++i)
       ws_.s_star.segment<2>(2 * i) = bel.to_normalized(cam.to_pixel(ws_.s_star.segment<2>(2 * i)));
@@ -208,12 +214,68 @@ bool Trial::measure() {
   return true;
 }
 
+bool Trial::delay_measurement() {
+  auto& w = ws_;
+  const int d = cfg_.control.measurement_delay;
+  const std::size_t slots = w.in_flight.size();
+  Workspace::PastFrame& now = w.in_flight[static_cast<std::size_t>(k_) % slots];
+  now.s = w.s, now.s_true = w.s_true, now.z = w.z, now.e = w.e;
+  now.e_norm = e_norm_, now.e_norm_px = e_norm_px_, now.e_true_px = e_true_px_;
+  now.cdMc = w.cdMc, now.cMc_prev = cMc_prev_, now.v_prev = v_prev_;
+  if (k_ < d) return false;
+  const Workspace::PastFrame& seen = w.in_flight[static_cast<std::size_t>(k_ - d) % slots];
+  w.s = seen.s, w.s_true = seen.s_true, w.z = seen.z, w.e = seen.e;
+  e_norm_ = seen.e_norm, e_norm_px_ = seen.e_norm_px, e_true_px_ = seen.e_true_px;
+  w.cdMc = seen.cdMc, cMc_prev_ = seen.cMc_prev, v_prev_ = seen.v_prev;
+  return true;
+}
+
+void Trial::command_delay(Twist& v_exec) {
+  auto& w = ws_;
+  if (w.commands.empty()) return;
+  const std::size_t slots = w.commands.size();
+  w.commands[static_cast<std::size_t>(k_) % slots] = v_;
+  const int dc = cfg_.control.command_delay;
+  v_exec = k_ >= dc ? w.commands[static_cast<std::size_t>(k_ - dc) % slots] : Twist::Zero();
+}
+
+void Trial::hand_eye(Twist& v_exec) const {
+  if (!cfg_.hand_eye_error) return;
+  // The twist moves c', cMc' = (R, t) from the camera: v_c = Ad(cMc') v_c'.
+  const Mat3& R = cfg_.hand_eye.rotation();
+  const Vec3 w = R * v_exec.tail<3>();
+  v_exec.head<3>() = R * v_exec.head<3>() + cfg_.hand_eye.translation().cross(w);
+  v_exec.tail<3>() = w;
+}
+
+Status Trial::wait_row(TraceSink* sink) {
+  auto& w = ws_;
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  v_ = Twist::Zero();
+  gain_ = 0, null_norm_ = 0, e_norm_ = nan;
+  L_used_ = nullptr, L_pending_ = false;
+  w.zhat.setConstant(nan), w.zstd.setConstant(nan);
+  if (w.extras.size() > 0) w.extras.setConstant(nan);
+  ++rows_;
+  last_ = {e_norm_, e_norm_px_, e_true_px_, update_depth_errors()};
+  if (sink) sink->row(*this);
+  if (k_ >= cfg_.max_iterations) {
+    status_ = Status::max_iterations;
+  } else {
+    cMc_prev_ = SE3(), v_prev_ = Twist::Zero();
+    ++k_;
+  }
+  return status_;
+}
+
 Status Trial::step(TraceSink* sink) {
   if (status_ != Status::running) return status_;
   if (!measure()) return status_;
   auto& w = ws_;
+  const int delay = cfg_.control.measurement_delay;
+  if (delay > 0 && !delay_measurement()) return wait_row(sink);
 
-  const Frame frame{k_, w.s, w.z, w.z_star, cMc_prev_, v_prev_};
+  const Frame frame{k_ - delay, w.s, w.z, w.z_star, cMc_prev_, v_prev_};
   w.estimator->estimate(frame, rng_, w.zhat, w.zstd);
   if (w.extras.rows() > 0) w.estimator->extra_values(w.extras);
   // Finite and positive: 0 < z <= DBL_MAX (NaN fails both).
@@ -251,7 +313,7 @@ Status Trial::step(TraceSink* sink) {
     case Interaction::desired: w.pinv.solve_points(w.s_star, w.z_star, w.e, Le); break;
   }
   L_used_ = L_hat;
-  if (k_ == 0) e0_ = e_norm_;
+  if (k_ == delay) e0_ = e_norm_;
   if (cfg_.control.law == ControlLaw::large_projection) {
     gain_ = large_projection(interaction_used(), Le);
   } else {
@@ -279,25 +341,21 @@ Status Trial::step(TraceSink* sink) {
     // Zero-order hold: the executed twist (with actuation noise) moves the camera
     // exactly, wMc <- wMc exp(v dt), i.e. cMo <- exp(v dt)^-1 cMo.
     Twist v_exec = v_;
+    if (command_errors_) command_delay(v_exec);
     const NoiseParams& nz = cfg_.noise;
     const bool actuation_noise = nz.velocity_sigma_v > 0 || nz.velocity_sigma_w > 0;
     if (nz.velocity_sigma_v > 0)
       for (int j = 0; j < 3; ++j) v_exec[j] += nz.velocity_sigma_v * ziggurat::normal(rng_);
     if (nz.velocity_sigma_w > 0)
       for (int j = 3; j < 6; ++j) v_exec[j] += nz.velocity_sigma_w * ziggurat::normal(rng_);
-    if (cfg_.hand_eye_error) {  // the twist moves c', cMc' = (R, t) from the camera: v_c = Ad(cMc') v_c'
-      const Mat3& R = cfg_.hand_eye.rotation();
-      const Vec3 w = R * v_exec.tail<3>();
-      v_exec.head<3>() = R * v_exec.head<3>() + cfg_.hand_eye.translation().cross(w);
-      v_exec.tail<3>() = w;
-    }
+    if (command_errors_) hand_eye(v_exec);
     const double dt = cfg_.control.dt;
     const SE3 cprevMc = SE3::exp(v_exec * dt);
     const SE3 cMcprev = cprevMc.inverse();
     cMo_ = cMcprev * cMo_;
     path_ += cprevMc.translation().norm();
     // The estimators know the commanded motion, not the executed one.
-    cMc_prev_ = actuation_noise || cfg_.hand_eye_error ? SE3::exp(v_ * dt).inverse() : cMcprev;
+    cMc_prev_ = actuation_noise || command_errors_ ? SE3::exp(v_ * dt).inverse() : cMcprev;
     v_prev_ = v_;
     ++k_;
   }

@@ -34,6 +34,8 @@ struct ControlParams {
   ControlLaw law = ControlLaw::classic;
   LargeProjection large_projection;
   ActiveEstimation active;  // used with law = large_projection
+  int measurement_delay = 0;  // frames: the controller and the estimators see frame k - d at k
+  int command_delay = 0;      // frames: the twist executed over [k, k + 1) is the one computed at k - d
 };
 
 /// Scales the whole twist by one factor so |v| <= vmax and |w| <= wmax (0 = no limit).

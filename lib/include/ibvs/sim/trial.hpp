@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/control/pinv.hpp"
@@ -48,6 +49,16 @@ struct Workspace {
   VecX f, f_star;       // the family's features and their goal (empty for Cartesian points: s is f)
   SE3 cdMc;             // measured camera pose in the goal frame (families that read a pose)
   std::unique_ptr<FeatureWork> fwork;
+  /// What the controller will see of a frame under a measurement delay: one
+  /// slot per frame in flight (control.measurement_delay + 1, none without).
+  struct PastFrame {
+    VecX s, s_true, z, e;
+    double e_norm = 0, e_norm_px = 0, e_true_px = 0;
+    SE3 cdMc, cMc_prev;
+    Twist v_prev = Twist::Zero();
+  };
+  std::vector<PastFrame> in_flight;
+  std::vector<Twist> commands;  // the twists not yet executed (control.command_delay + 1 slots)
   VecX zhat, zstd;   // estimator output
   VecX depth_err;    // 100 |zhat - z| / z per point, of the last row emitted
   VecX unc;          // estimator's relative uncertainties (active estimation)
@@ -133,6 +144,15 @@ class Trial {
   [[gnu::noinline]] const MatX6* solve_features(Vec6& Le);
   /// The measured pose cdMc (pose-based families): the simulation's, times the configured noise.
   void measure_pose();
+  /// Under a measurement delay d: keeps this frame, and puts frame k - d in its place in the
+  /// workspace. False while k < d (no image has reached the controller yet).
+  [[gnu::noinline]] bool delay_measurement();
+  /// The row of an iteration before the first image arrives: v = 0, no estimate.
+  [[gnu::noinline]] Status wait_row(TraceSink* sink);
+  /// v_exec: the twist computed command_delay frames ago (zero before), when there is a delay.
+  [[gnu::noinline]] void command_delay(Twist& v_exec);
+  /// v_exec moved into the camera frame by the hand-eye error, when there is one.
+  [[gnu::noinline]] void hand_eye(Twist& v_exec) const;
   /// The workspace's depth_err (100 |zhat - z| / z per point) for this row, and their mean and max.
   std::pair<double, double> update_depth_errors();
   /// v_ from the large projection law plus the active term, Le = pinv(L_hat) e; returns the gain.
@@ -155,6 +175,7 @@ class Trial {
   mutable bool L_pending_ = false;    // L_used_ is ws_.L, not formed yet
   Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
   bool miscalibrated_ = false;        // setup_.believed differs from the true camera
+  bool command_errors_ = false;       // a command delay or a hand-eye error: the robot does not execute v_ as is
   RowSummary last_;
   Status status_ = Status::running;
   std::string reason_;
