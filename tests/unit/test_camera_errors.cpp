@@ -14,43 +14,25 @@
 #include "ibvs/geometry/so3.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
+#include "support/scene.hpp"
 #include "support/trace_rows.hpp"
 
 using namespace ibvs;
 
 namespace {
 
+/// The shared scene with fy = 780 (fx != fy, so a swapped focal length would show) and 600 iterations.
 nlohmann::json base() {
-  return nlohmann::json::parse(R"({
-    "camera": {"fx": 800, "fy": 780, "cx": 320, "cy": 240, "width": 640, "height": 480},
-    "points": [[-0.1, -0.1, 0], [0.12, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.08, 0.02]],
-    "initial_pose": {"translation": [0.05, -0.04, 1.3], "thetau_deg": [8, -6, 25]},
-    "desired_pose": {"translation": [0, 0, 0.9], "thetau_deg": [0, 0, 0]},
-    "control": {"gain": 0.6, "max_iterations": 600}
-  })");
+  auto j = test::four_point_scene();
+  j["camera"]["fy"] = 780;
+  j["control"]["max_iterations"] = 600;
+  return j;
 }
 
 Config parse(const nlohmann::json& j) { return config::parse(j, "test.json"); }
 
-struct States final : TraceSink {
-  std::vector<Twist> v;
-  std::vector<SE3> pose;
-  std::vector<VecX> uv;
-  void row(const Trial& t) override {
-    v.push_back(t.velocity());
-    pose.push_back(t.cMo());
-    uv.push_back(t.workspace().uv);
-  }
-};
-
-States run(const Config& c, TrialResult* r = nullptr) {
-  States s;
-  Workspace ws(c);
-  const TrialSetup setup = TrialSetup::nominal(c);
-  const TrialResult res = run_trial(c, ws, setup, &s);
-  if (r) *r = res;
-  return s;
-}
+using test::States;
+States run(const Config& c, TrialResult* r = nullptr) { return test::run_states(c, r); }
 
 std::vector<std::vector<std::string>> rows(const Config& c) {
   test::TraceRows t;

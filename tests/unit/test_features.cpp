@@ -18,6 +18,7 @@
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/cli.hpp"
+#include "support/scene.hpp"
 
 using namespace ibvs;
 
@@ -40,15 +41,7 @@ std::vector<Vec3> sample_points() {
   return pts;
 }
 
-nlohmann::json base_config() {
-  return nlohmann::json::parse(R"({
-    "camera": {"fx": 800, "fy": 800, "cx": 320, "cy": 240, "width": 640, "height": 480},
-    "points": [[-0.1, -0.1, 0], [0.12, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.08, 0.02]],
-    "initial_pose": {"translation": [0.05, -0.04, 1.3], "thetau_deg": [8, -6, 25]},
-    "desired_pose": {"translation": [0, 0, 0.9], "thetau_deg": [0, 0, 0]},
-    "control": {"gain": 0.6, "max_iterations": 800}
-  })");
-}
+nlohmann::json base_config() { return test::four_point_scene(); }
 
 struct Run {
   std::vector<Twist> v;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "support/expm.hpp"
 #include "ibvs/camera/pinhole.hpp"
 #include "ibvs/features/interaction.hpp"
 #include "ibvs/random/rng.hpp"
@@ -19,19 +20,7 @@ using LD = long double;
 using Vec3L = Eigen::Matrix<LD, 3, 1>;
 using Mat4L = Eigen::Matrix<LD, 4, 4>;
 
-/// exp of the 4x4 twist matrix by Taylor series (the argument here is tiny,
-/// so no scaling is needed; 20 terms are exact in long double).
-Mat4L expm_twist(const Twist& xi) {
-  Mat4L M = Mat4L::Zero();
-  M(0, 1) = -xi[5], M(0, 2) = xi[4], M(1, 0) = xi[5], M(1, 2) = -xi[3], M(2, 0) = -xi[4], M(2, 1) = xi[3];
-  M(0, 3) = xi[0], M(1, 3) = xi[1], M(2, 3) = xi[2];
-  Mat4L E = Mat4L::Identity(), term = Mat4L::Identity();
-  for (int k = 1; k < 20; ++k) {
-    term = term * M / LD(k);
-    E += term;
-  }
-  return E;
-}
+using test::expm_twist;
 
 /// Features of X (camera frame) after the camera moved by exp(v h):
 /// X' = exp(v h)^-1 X (spec, "Kinematics").

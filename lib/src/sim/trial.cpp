@@ -41,7 +41,7 @@ Workspace::Workspace(const Config& c)
   extras.resize(static_cast<Eigen::Index>(estimator->extra_columns().size()), n);
   if (const int d = c.control.measurement_delay; d > 0) {
     in_flight.resize(static_cast<std::size_t>(d) + 1);
-    for (PastFrame& f : in_flight) f = {VecX(2 * n), VecX(2 * n), VecX(n), VecX(m)};
+    for (PastFrame& slot : in_flight) slot = {VecX(2 * n), VecX(2 * n), VecX(n), VecX(m)};
   }
   if (const int d = c.control.command_delay; d > 0) commands.assign(static_cast<std::size_t>(d) + 1, Twist::Zero());
 }
