@@ -76,6 +76,8 @@ void LastRowSink::row(const Trial& t) {
   if (next_) next_->row(t);
   const Workspace& w = t.workspace();
   z_ = w.z, zhat_ = w.zhat, zstd_ = w.zstd;  // same sizes after the first row: no allocation
+  clamped_ = w.estimator->clamped_estimates();
+  estimates_ += w.n;
 }
 
 RunSummary make_run_summary(const Config& cfg, const TrialResult& r, const LastRowSink& last, double wall_seconds) {
@@ -83,6 +85,7 @@ RunSummary make_run_summary(const Config& cfg, const TrialResult& r, const LastR
   s.name = cfg.name;
   s.estimator = cfg.estimator_type;
   s.features = std::string(cfg.features->family());
+  s.clamped = last.clamped(), s.estimates = last.estimates();
   s.result = r;
   s.dt = cfg.control.dt;
   s.wall_seconds = wall_seconds;
@@ -131,6 +134,10 @@ std::string format_run_summary(const RunSummary& s, bool color) {
     auto points = [&](const std::vector<std::size_t>& which) { return format_points(s.depth_error_pct, which); };
     t.field("depth error", fmt::format("mean {:.3g} %, max {:.3g} % (estimator {})", r.depth_error_pct_mean,
                                        r.depth_error_pct_max, s.estimator));
+    if (s.clamped > 0)
+      t.field("warning", fmt::format("{} of {} depth estimates sat at the estimator's clamp (min_depth, max_depth): "
+                                     "its prior_depth or gains are outside its basin (docs/observer.md)",
+                                     s.clamped, s.estimates > 0 ? s.estimates : s.clamped));
     std::vector<std::size_t> idx(n);
     std::iota(idx.begin(), idx.end(), std::size_t{0});
     if (n <= kAllPoints) {
@@ -217,6 +224,7 @@ json run_record(const Config& cfg, const RunSummary& s, const RunOrigin& origin,
           {"points", {{"z", numbers(s.z)}, {"zhat", numbers(s.zhat)}, {"depth_error_pct", numbers(s.depth_error_pct)}}},
           {"estimator", s.estimator},
           {"features", s.features},
+          {"estimates_at_clamp", s.clamped},
           {"seed", cfg.seed},
           {"trial", origin.trial >= 0 ? json(origin.trial) : json(nullptr)},
           {"config", cfg.file},
@@ -240,6 +248,7 @@ RunSummary run_summary_from_record(const json& j, const std::filesystem::path& d
     s.name = at("name").get<std::string>();
     s.estimator = at("estimator").get<std::string>();
     s.features = j.value("features", std::string("points"));
+    s.clamped = j.value("estimates_at_clamp", 0LL);
     TrialResult& r = s.result;
     r.status = status_of(at("status").get<std::string>());
     r.reason = at("reason").get<std::string>();

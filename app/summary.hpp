@@ -53,10 +53,14 @@ class LastRowSink final : public TraceSink {
   const VecX& z() const { return z_; }
   const VecX& zhat() const { return zhat_; }
   const VecX& zstd() const { return zstd_; }
+  /// The estimator's clamped estimates up to the last row (DepthEstimator::clamped_estimates).
+  long long clamped() const { return clamped_; }
+  long long estimates() const { return estimates_; }
 
  private:
   TraceSink* next_;
   VecX z_, zhat_, zstd_;
+  long long clamped_ = 0, estimates_ = 0;
 };
 
 /// Everything the run summary shows.
@@ -68,6 +72,7 @@ struct RunSummary {
   double wall_seconds = 0;
   std::vector<double> depth_error_pct;  // per point at the last row: 100 |zhat - z| / z
   std::vector<double> z, zhat;          // per point at the last row
+  long long clamped = 0, estimates = 0;  // estimates at the estimator's depth clamp, of all (point x row)
   std::vector<std::pair<std::string, std::filesystem::path>> files;  // ("trace", path), ...
 };
 

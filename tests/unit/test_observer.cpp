@@ -283,3 +283,37 @@ TEST_CASE("observer parameter errors name their key path", "[observer]") {
   CHECK(error_paths({{"type", "observer"}, {"prior_depth_sigma", 0.3}}) == V{"/estimator/prior_depth_sigma"});
   CHECK(error_paths({{"type", "observer"}, {"projection", "spherical"}, {"gain_rule", "fixed"}, {"h", 3}}).empty());
 }
+
+TEST_CASE("observer: the estimates at its depth clamp are counted, row by row and point by point", "[observer]") {
+  // With the default prior (1 m) on an object 3.5 m away, the estimates of this
+  // scene fall to 0.26-0.88 m on the way: min_depth 0.9 m clamps them.
+  const auto j = nlohmann::json::parse(R"({
+    "camera": {"fx": 800, "fy": 800, "cx": 320, "cy": 240, "width": 640, "height": 480},
+    "points": [[-0.3, -0.3, 0], [0.3, -0.3, 0], [0.3, 0.3, 0], [-0.3, 0.3, 0]],
+    "initial_pose": {"translation": [0.1, -0.05, 3.5], "thetau_deg": [5, -5, 10]},
+    "desired_pose": {"translation": [0, 0, 1.5], "thetau_deg": [0, 0, 0]},
+    "control": {"gain": 0.5, "max_iterations": 300},
+    "estimator": {"type": "observer"}
+  })");
+  for (const double min_depth : {0.9, 0.01}) {
+    auto jj = j;
+    jj["estimator"]["min_depth"] = min_depth;
+    const Config c = config::parse(jj, "test.json");
+    struct AtClamp final : TraceSink {
+      double bound = 0;
+      long long count = 0;
+      void row(const Trial& t) override {
+        for (Eigen::Index i = 0; i < t.workspace().n; ++i)
+          count += std::abs(t.workspace().zhat[i] - bound) <= 1e-12 * bound;  // at the bound, to rounding
+      }
+    } sink;
+    sink.bound = min_depth;
+    Workspace ws(c);
+    const TrialSetup setup = TrialSetup::nominal(c);
+    run_trial(c, ws, setup, &sink);
+    INFO("min_depth " << min_depth);
+    CHECK(ws.estimator->clamped_estimates() == sink.count);
+    if (min_depth == 0.9) CHECK(sink.count > 10);
+    else CHECK(sink.count == 0);
+  }
+}

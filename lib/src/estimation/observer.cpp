@@ -114,6 +114,7 @@ class Observer final : public DepthEstimator {
 
   void reset() override {
     started_ = false;
+    clamped_ = 0;
     excitation_.setZero();
     tau_.setZero();
   }
@@ -146,9 +147,13 @@ class Observer final : public DepthEstimator {
       }
       zhat[i] = observer::depth(e);
       zstd[i] = std::numeric_limits<double>::quiet_NaN();  // deterministic: no uncertainty
+      // At a bound of [min_depth, max_depth] to rounding: the clamp, not the observer, set it.
+      clamped_ += zhat[i] <= p_.z_min * (1 + 1e-12) || zhat[i] >= p_.z_max * (1 - 1e-12);
     }
     started_ = true;
   }
+
+  long long clamped_estimates() const override { return clamped_; }
 
   std::span<const std::string_view> extra_columns() const override {
     static constexpr std::string_view cols[] = {"excitation"};
@@ -158,6 +163,7 @@ class Observer final : public DepthEstimator {
 
  private:
   ObserverParams p_;
+  long long clamped_ = 0;
   double dt_;
   std::vector<observer::State> est_;
   VecX excitation_;

@@ -58,6 +58,11 @@ class DepthEstimator {
   /// differ even from the same start without noise): `ibvs mc` warns when nothing does.
   virtual bool draws_random() const { return false; }
 
+  /// Estimates (point, iteration) since reset() that sat at the estimator's own
+  /// depth clamp: a sign that its prior or gains are outside its basin. 0 for
+  /// estimators without a clamp.
+  virtual long long clamped_estimates() const { return 0; }
+
   /// Extra per-point trace columns (name "ess" gives ess_0, ess_1, ...).
   virtual std::span<const std::string_view> extra_columns() const { return {}; }
   /// Values of the extra columns after the last estimate: out(j, i) for column j, point i.
