@@ -76,6 +76,24 @@ std::string show(const json& v) {
   return s;
 }
 
+bool read_point(const json& p, const std::string& path, Diagnostics& d, Vec3& out) {
+  out.setZero();
+  if (!p.is_array() || p.size() != 3) {
+    d.error(path, fmt::format("expected [X, Y, Z] in metres, found {}", show(p)));
+    return false;
+  }
+  bool ok = true;
+  for (std::size_t c = 0; c < 3; ++c) {
+    if (!p[c].is_number() || !std::isfinite(p[c].get<double>())) {
+      d.error(fmt::format("{}/{}", path, c), fmt::format("expected a finite number, found {}", show(p[c])));
+      ok = false;
+    } else {
+      out[static_cast<Eigen::Index>(c)] = p[c].get<double>();
+    }
+  }
+  return ok;
+}
+
 ObjectReader::ObjectReader(const json* obj, std::string path, KeyTable table, Diagnostics& diag,
                            std::vector<std::string> extra_allowed)
     : obj_(obj), path_(std::move(path)), table_(table), diag_(diag),

@@ -111,25 +111,25 @@ Mat56 interaction(const Vec5& s, const Vec3& ABC) {
   return L;
 }
 
-void sample(const Circle& c, Eigen::Ref<Points3> X, double phase) {
+namespace {
+/// Calls at(k, X_k) for the K points of sample(c, ., phase).
+template <class F>
+void for_each_sample(const Circle& c, Eigen::Index K, double phase, F at) {
   Vec3 e1, e2;
   basis(c.N, e1, e2);
-  const Eigen::Index K = X.cols();
   for (Eigen::Index k = 0; k < K; ++k) {
     const double f = phase + 2 * M_PI * double(k) / double(K);
-    X.col(k) = c.X0 + c.R * (std::cos(f) * e1 + std::sin(f) * e2);
+    at(k, Vec3(c.X0 + c.R * (std::cos(f) * e1 + std::sin(f) * e2)));
   }
+}
+}  // namespace
+
+void sample(const Circle& c, Eigen::Ref<Points3> X, double phase) {
+  for_each_sample(c, X.cols(), phase, [&](Eigen::Index k, const Vec3& P) { X.col(k) = P; });
 }
 
 void sample_image(const Circle& c, Eigen::Ref<Points2> p, double phase) {
-  Vec3 e1, e2;
-  basis(c.N, e1, e2);
-  const Eigen::Index K = p.cols();
-  for (Eigen::Index k = 0; k < K; ++k) {
-    const double f = phase + 2 * M_PI * double(k) / double(K);
-    const Vec3 X = c.X0 + c.R * (std::cos(f) * e1 + std::sin(f) * e2);
-    p.col(k) = X.head<2>() / X.z();
-  }
+  for_each_sample(c, p.cols(), phase, [&](Eigen::Index k, const Vec3& P) { p.col(k) = P.head<2>() / P.z(); });
 }
 
 Vec6 fit_conic(const Eigen::Ref<const Points2>& p) {

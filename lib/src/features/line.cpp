@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "ibvs/features/angle.hpp"
+
 namespace ibvs::line {
 
 namespace {
@@ -104,13 +106,6 @@ Vec2 measure(const Vec2& p, const Vec2& q, const Vec2& ref) {
   return {rho, ref[1] + delta};
 }
 
-Vec2 error(const Vec2& s, const Vec2& s_star) {
-  double e = s[1] - s_star[1];
-  if (std::isfinite(e)) {
-    while (e < -M_PI) e += 2 * M_PI;
-    while (e > M_PI) e -= 2 * M_PI;
-  }
-  return {s[0] - s_star[0], e};
-}
+Vec2 error(const Vec2& s, const Vec2& s_star) { return {s[0] - s_star[0], angle_difference(s[1], s_star[1])}; }
 
 }  // namespace ibvs::line

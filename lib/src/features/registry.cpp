@@ -1,7 +1,5 @@
 #include "ibvs/features/registry.hpp"
 
-#include <cmath>
-
 // One line per family: adding a family is its file plus a line here.
 #define IBVS_FOR_EACH_FEATURES(X) \
   X(points)                       \
@@ -38,14 +36,6 @@ const FeatureInfo* find_features(std::string_view name) {
 std::shared_ptr<const FeatureSet> cartesian_points() {
   static const std::shared_ptr<const FeatureSet> p = features::make_cartesian_points();
   return p;
-}
-
-double angle_difference(double a, double b) {
-  double d = a - b;
-  if (!(std::abs(d) <= 8 * M_PI)) return std::isfinite(d) ? std::remainder(d, 2 * M_PI) : d;
-  while (d < -M_PI) d += 2 * M_PI;
-  while (d > M_PI) d -= 2 * M_PI;
-  return d;
 }
 
 }  // namespace ibvs

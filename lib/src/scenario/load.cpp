@@ -154,20 +154,10 @@ Points3 read_points(const json* j, int min_points, Diagnostics& d) {
     d.error("/points", fmt::format("expected at least {} point{}, found {}", min_points, min_points > 1 ? "s" : "",
                                    j->size()));
   Points3 P(3, static_cast<Eigen::Index>(j->size()));
-  P.setZero();
   for (std::size_t i = 0; i < j->size(); ++i) {
-    const json& p = (*j)[i];
-    const std::string path = fmt::format("/points/{}", i);
-    if (!p.is_array() || p.size() != 3) {
-      d.error(path, fmt::format("expected [X, Y, Z] in metres, found {}", show(p)));
-      continue;
-    }
-    for (std::size_t c = 0; c < 3; ++c) {
-      if (!p[c].is_number() || !std::isfinite(p[c].get<double>()))
-        d.error(fmt::format("{}/{}", path, c), fmt::format("expected a finite number, found {}", show(p[c])));
-      else
-        P(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(i)) = p[c].get<double>();
-    }
+    Vec3 X;
+    read_point((*j)[i], fmt::format("/points/{}", i), d, X);
+    P.col(static_cast<Eigen::Index>(i)) = X;
   }
   return P;
 }
@@ -224,14 +214,16 @@ Config parse(const json& j, const std::string& file) {
   else if (!own_points && !top.has("points"))
     d.error("/points", "missing required key (expected an array of [X, Y, Z] points)");
   bool from_file = false;
-  if (own_points) {
-  } else if (const json* pj = top.raw("points"); pj && pj->is_object() && pj->contains("file") && !pj->contains("generator")) {
-    c.points = read_points_file(*pj, file, features ? features->min_points : 3, d);
+  const int min_points = features ? features->min_points : 3;
+  const json* pj = own_points ? nullptr : top.raw("points");  // a family's own points come with it, below
+  if (pj && pj->is_object() && pj->contains("file") && !pj->contains("generator")) {
+    c.points = read_points_file(*pj, file, min_points, d);
     from_file = true;
-  } else if (pj && pj->is_object())
+  } else if (pj && pj->is_object()) {
     c.points = experiment::read_point_generator(*pj, c.seed, c.point_generator, d);
-  else
-    c.points = read_points(top.raw("points"), features ? features->min_points : 3, d);
+  } else if (!own_points) {
+    c.points = read_points(pj, min_points, d);
+  }
   if (features) {
     ObjectReader r(top.raw("features"), "/features", features->keys(), d, {"type"});
     FeatureContext ctx;

@@ -188,6 +188,8 @@ bool Trial::measure() {
     for (Eigen::Index u = 0; u < 2 * n; ++u) uvm[u] = q * std::round(uvm[u] / q);
   }
 
+  if (!w.cartesian) return measure_features();  // out of line: the point path's code stays as it was
+
   // s = to_normalized(uv) with the believed camera, e = s - s*, and the pixel
   // norms, u and v in the two lanes of one Array2d (each lane the same
   // operations as written per coordinate).
@@ -196,7 +198,6 @@ bool Trial::measure() {
   const double* s_star = w.s_star.data();
   double *s = w.s.data(), *e = w.e.data();
   double px2 = 0, true2 = 0;
-  if (!w.cartesian) return measure_features();  // out of line: the point path's code stays as it was
   for (Eigen::Index u = 0; u < 2 * n; u += 2) {
     const A2 ss = Eigen::Map<const A2>(s_star + u);
     const A2 si = (Eigen::Map<const A2>(uvm + u) - c) / f;  // Pinhole::to_normalized

@@ -26,6 +26,11 @@ std::string nearest(std::string_view word, const std::vector<std::string>& candi
 /// Short rendering of a JSON value for messages ("\"abc\"", "12", "an object").
 std::string show(const json& v);
 
+/// p as a point [X, Y, Z] of finite numbers in metres, its problems reported at
+/// path (the whole point) or path/c (a coordinate); a coordinate in error reads
+/// as 0. Returns whether p was a point.
+bool read_point(const json& p, const std::string& path, Diagnostics& d, Vec3& out);
+
 class ObjectReader {
  public:
   /// obj may be null (block absent: every key takes its default, required ones are reported).

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "ibvs/features/angle.hpp"
 #include "ibvs/geometry/se3.hpp"
 #include "ibvs/types.hpp"
 
@@ -68,8 +69,5 @@ class FeatureSet {
   virtual void error(const VecX& s, const VecX& s_star, Eigen::Ref<VecX> e) const { e = s - s_star; }
 };
 
-/// a - b wrapped into [-pi, pi] by whole turns, as ViSP wraps its angle errors
-/// (vpFeaturePointPolar::error, vpFeatureLine::error).
-double angle_difference(double a, double b);
 
 }  // namespace ibvs

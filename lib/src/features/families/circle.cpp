@@ -65,7 +65,7 @@ config::KeyTable keys() { return outer_fields().table(); }
 FeatureParse parse(config::ObjectReader& r, const FeatureContext&) {
   Params p;
   outer_fields().read(r, p);
-  FeatureParse out{std::make_shared<Circle>(), Points3(3, 0)};
+  FeatureParse out{std::make_shared<Circle>()};
   const nlohmann::json* cj = r.raw("circle");
   if (!cj) {
     r.diag().error(r.path_of("circle"), "missing required key (expected {\"center\": [X, Y, Z], \"normal\": [nx, ny, nz], \"radius\": r})");

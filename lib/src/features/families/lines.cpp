@@ -57,7 +57,7 @@ config::KeyTable keys() {
 }
 
 FeatureParse parse(config::ObjectReader& r, const FeatureContext&) {
-  FeatureParse out{std::make_shared<Lines>(), Points3(3, 0)};
+  FeatureParse out{std::make_shared<Lines>()};
   const nlohmann::json* j = r.raw("lines");
   if (!j) {
     r.diag().error(r.path_of("lines"), "missing required key (expected an array of lines [[X, Y, Z], [X, Y, Z]])");
@@ -77,15 +77,9 @@ FeatureParse parse(config::ObjectReader& r, const FeatureContext&) {
       continue;
     }
     for (std::size_t e = 0; e < 2; ++e) {
-      const nlohmann::json& p = pair[e];
-      bool ok = p.is_array() && p.size() == 3;
-      for (std::size_t c = 0; ok && c < 3; ++c) ok = p[c].is_number() && std::isfinite(p[c].get<double>());
-      if (!ok) {
-        r.diag().error(fmt::format("{}/{}", path, e), fmt::format("expected [X, Y, Z] in metres, found {}", config::show(p)));
-        continue;
-      }
-      for (std::size_t c = 0; c < 3; ++c)
-        out.points(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(2 * l + e)) = p[c].get<double>();
+      Vec3 X;
+      config::read_point(pair[e], fmt::format("{}/{}", path, e), r.diag(), X);
+      out.points.col(static_cast<Eigen::Index>(2 * l + e)) = X;
     }
     if (out.points.col(2 * l) == out.points.col(2 * l + 1))
       r.diag().error(path, "expected two different points: they make no line");

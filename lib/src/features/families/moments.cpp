@@ -49,7 +49,7 @@ class Moments final : public FeatureSet {
 config::KeyTable keys() { return {}; }
 
 FeatureParse parse(config::ObjectReader&, const FeatureContext&) {
-  return {std::make_shared<Moments>(), Points3(3, 0)};
+  return {std::make_shared<Moments>()};
 }
 
 }  // namespace

@@ -8,11 +8,9 @@
 #include "ibvs/config/fields.hpp"
 #include "ibvs/features/pose_features.hpp"
 #include "ibvs/features/registry.hpp"
+#include "pose_noise.hpp"
 
 namespace ibvs::features {
-
-PoseNoise read_pose_noise(config::ObjectReader& r);
-config::KeyTable pose_noise_keys();
 
 namespace {
 
@@ -45,7 +43,7 @@ class Pbvs final : public FeatureSet {
 config::KeyTable keys() { return pose_noise_keys(); }
 
 FeatureParse parse(config::ObjectReader& r, const FeatureContext&) {
-  return {std::make_shared<Pbvs>(read_pose_noise(r)), Points3(3, 0)};
+  return {std::make_shared<Pbvs>(read_pose_noise(r))};
 }
 
 }  // namespace

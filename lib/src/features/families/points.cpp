@@ -25,7 +25,7 @@ class CartesianPoints final : public FeatureSet {
 
 config::KeyTable keys() { return {}; }
 
-FeatureParse parse(config::ObjectReader&, const FeatureContext&) { return {make_cartesian_points(), Points3(3, 0)}; }
+FeatureParse parse(config::ObjectReader&, const FeatureContext&) { return {make_cartesian_points()}; }
 
 }  // namespace
 

@@ -32,7 +32,7 @@ class PolarPoints final : public FeatureSet {
 config::KeyTable keys() { return {}; }
 
 FeatureParse parse(config::ObjectReader&, const FeatureContext&) {
-  return {std::make_shared<PolarPoints>(), Points3(3, 0)};
+  return {std::make_shared<PolarPoints>()};
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
-// features.pose_noise: the noise of the measured pose of PBVS and 2 1/2 D.
+// The noise of the measured pose of PBVS and 2 1/2 D.
+#include "pose_noise.hpp"
+
 #include <cmath>
 
 #include "ibvs/config/fields.hpp"
-#include "ibvs/features/registry.hpp"
 
 namespace ibvs::features {
 

@@ -37,7 +37,7 @@ class SpherePoints final : public FeatureSet {
 config::KeyTable keys() { return {}; }
 
 FeatureParse parse(config::ObjectReader&, const FeatureContext&) {
-  return {std::make_shared<SpherePoints>(), Points3(3, 0)};
+  return {std::make_shared<SpherePoints>()};
 }
 
 }  // namespace

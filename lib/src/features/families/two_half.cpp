@@ -12,11 +12,9 @@
 #include "ibvs/features/interaction.hpp"
 #include "ibvs/features/pose_features.hpp"
 #include "ibvs/features/registry.hpp"
+#include "pose_noise.hpp"
 
 namespace ibvs::features {
-
-PoseNoise read_pose_noise(config::ObjectReader& r);
-config::KeyTable pose_noise_keys();
 
 namespace {
 
@@ -97,7 +95,7 @@ FeatureParse parse(config::ObjectReader& r, const FeatureContext& ctx) {
   if (ctx.points && p.point >= ctx.points->cols())
     r.diag().error(r.path_of("point"),
                    fmt::format("expected the index of one of the {} points, found {}", ctx.points->cols(), p.point));
-  return {std::make_shared<TwoHalf>(p, read_pose_noise(r)), Points3(3, 0)};
+  return {std::make_shared<TwoHalf>(p, read_pose_noise(r))};
 }
 
 }  // namespace
