@@ -29,8 +29,10 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parents[2]
 VARIANTS = {
     "classic": ['control.law="classic"', "control.active_estimation.enabled=false"],
-    "norm law": ['control.law="large_projection"', "control.active_estimation.enabled=false"],
-    "active": ['control.law="large_projection"', "control.active_estimation.enabled=true"],
+    "norm law": ['control.law="large_projection"', 'control.large_projection.primary="norm"',
+                 "control.active_estimation.enabled=false"],
+    "active": ['control.law="large_projection"', 'control.large_projection.primary="norm"',
+               "control.active_estimation.enabled=true"],
     "classic+active": ['control.law="large_projection"', 'control.large_projection.primary="classic"',
                        "control.active_estimation.enabled=true"],
 }

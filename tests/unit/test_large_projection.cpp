@@ -237,8 +237,8 @@ TEST_CASE("large projection: with z = 0 the servo converges on the shipped scene
   for (const char* path : {"configs/visp-tutorial.json", "configs/paper/true.json", "configs/six-points.json",
                            "configs/rotation-z-large.json"}) {
     INFO(path);
-    const std::vector<std::string> set = {"control.law=\"large_projection\"", "noise.pixel_sigma=0",
-                                          "control.max_iterations=2000"};
+    const std::vector<std::string> set = {"control.law=\"large_projection\"", "control.large_projection.primary=\"norm\"",
+                                          "noise.pixel_sigma=0", "control.max_iterations=2000"};
     const Config c = config::load(test::source_path(path), set);
     Workspace ws(c);
     const TrialResult r = run_trial(c, ws, TrialSetup::nominal(c));
@@ -288,7 +288,7 @@ TEST_CASE("large projection: far from the goal ||e|| decays at the norm law's ra
   j["initial_pose"]["thetau_deg"] = {5, -5, 20};
   j["initial_pose"]["translation"] = {0.05, -0.02, 1.2};
   j["control"]["dt"] = 1e-4;
-  j["control"]["large_projection"] = {{"switch_high", 0.05}, {"switch_low", 0.01}};
+  j["control"]["large_projection"] = {{"switch_high", 0.05}, {"switch_low", 0.01}, {"primary", "norm"}};
   const Config c = config::parse(j, "test.json");
   Workspace ws(c);
   const TrialSetup setup = TrialSetup::nominal(c);
@@ -303,6 +303,42 @@ TEST_CASE("large projection: far from the goal ||e|| decays at the norm law's ra
   }
   REQUIRE(en.size() >= 100);
   for (std::size_t k = 0; k + 1 < 100; ++k) CHECK(-std::log(en[k + 1] / en[k]) / 1e-4 == Approx(0.5).epsilon(0.02));
+}
+
+TEST_CASE("large projection: the default law keeps the classic pace and does not chatter", "[control][large_projection]") {
+  // An approach (2.2 m -> 0.7 m, offset and turned, gain 0.5, ekf with a 1 m
+  // prior): the norm law's twist flips sign from one iteration to the next
+  // there, and it needs far more iterations than the classic law. The default
+  // must converge within 5% of the classic law's iterations, with and without
+  // the active term, and its twist must not alternate in sign.
+  auto j = approach(R"({"type": "ekf", "prior_depth": 1.0, "prior_depth_sigma": 0.5})");
+  j["initial_pose"] = {{"translation", {0.1, -0.05, 2.2}}, {"thetau_deg", {4, -3, 15}}};
+  j["desired_pose"] = {{"translation", {0, 0, 0.7}}, {"thetau_deg", {0, 0, 0}}};
+  j["control"]["max_iterations"] = 1500;
+  const auto flips = [](const std::vector<Twist>& v) {  // sign changes of v_y and w_x over 50 iterations
+    int n = 0;
+    for (std::size_t k = 1; k < 50 && k < v.size(); ++k)
+      for (int c : {1, 3}) n += (v[k][c] * v[k - 1][c] < 0);
+    return n;
+  };
+  auto classic = j;
+  classic["control"]["law"] = "classic";
+  auto norm = j;
+  norm["control"]["large_projection"] = {{"primary", "norm"}};
+  auto active = j;
+  active["control"]["active_estimation"] = {{"enabled", true}};
+  TrialResult rc, rd, rn, ra;
+  const Depths c = run(classic, &rc), d = run(j, &rd), n = run(norm, &rn), a = run(active, &ra);
+  REQUIRE(rc.status == Status::converged);
+  // The scene is one where the choice matters: the norm law chatters and is slow.
+  CHECK(flips(n.v) > 10);
+  CHECK(rn.iterations > 1.2 * rc.iterations);
+  for (const auto* r : {&rd, &ra}) {
+    CHECK(r->status == Status::converged);
+    CHECK(r->iterations <= 1.05 * rc.iterations);
+  }
+  CHECK(flips(d.v) <= flips(c.v));
+  CHECK(flips(a.v) <= flips(c.v) + 2);
 }
 
 TEST_CASE("active estimation: degrades to the plain law for an estimator with no uncertainty", "[control][active]") {

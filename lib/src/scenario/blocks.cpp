@@ -124,8 +124,8 @@ const Fields<LargeProjection>& large_projection_fields() {
                 within_open(0, 1, true, false)),
       F::number("switch_low", &LargeProjection::switch_low, "0.02",
                 "Pure classic law once ||e|| <= switch_low ||e_0||; a sigmoid in between.", within(0, 1)),
-      F::choice("primary", &LargeProjection::primary, "\"norm\"",
-                "The twist far from the goal: norm, the norm law (Marey & Chaumette); classic, the classic law throughout with only the null-space term added (same rate of ||e||, the classic path).",
+      F::choice("primary", &LargeProjection::primary, "\"classic\"",
+                "The twist far from the goal: classic, the classic law throughout with only the null-space term added (same rate of ||e||, the classic path); norm, the norm law (Marey & Chaumette), better only where the task's own motion barely excites depth (a pure approach with the observer).",
                 {{"norm", P::norm}, {"classic", P::classic}}),
   };
   return f;

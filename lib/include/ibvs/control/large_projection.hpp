@@ -22,12 +22,13 @@ namespace ibvs {
 struct LargeProjection {
   double switch_low = 0.02;
   double switch_high = 0.2;
-  /// The twist far from the goal: `norm` the norm law above; `classic` the
-  /// classic law throughout, so that only w P z is added. Both give the same
+  /// The twist far from the goal: `classic` the classic law throughout, so
+  /// that only w P z is added; `norm` the norm law above. Both give the same
   /// d||e||/dt = -lambda ||e|| (when e is in the range of L), and P z leaves it
-  /// alone, but the classic one keeps the classic path where the norm law's
-  /// gradient direction turns a distant target out of view.
-  enum class Primary { norm, classic } primary = Primary::norm;
+  /// alone, but the classic one keeps the classic path and pace where the norm
+  /// law's gradient direction chatters or turns a distant target out of view:
+  /// hence the default.
+  enum class Primary { norm, classic } primary = Primary::classic;
 };
 
 /// Marey & Chaumette's sigmoid in r = ||e|| / ||e_0||: 0 below lo, 1 above hi,
