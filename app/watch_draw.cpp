@@ -60,7 +60,7 @@ std::string draw(const Config& cfg, const History& h, Status status, const ViewS
   std::vector<Vec2> desired;
   for (Eigen::Index i = 0; i < cfg.points.cols(); ++i) {
     const Vec3 X = cfg.cdMo.act(cfg.points.col(i));
-    desired.push_back(cfg.camera.to_pixel(X.head<2>() / X.z()));
+    desired.push_back(cfg.camera.to_pixel_distorted(X.head<2>() / X.z()));
   }
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
     const Style st{kPointColors[i % kPointColors.size()], false};

@@ -1,5 +1,5 @@
-// The camera the controller believes: a calibration error, a hand-eye error
-// and quantized pixels, each against a computation by hand; zero errors give
+// The camera the controller believes: a calibration error, a hand-eye error,
+// radial distortion and quantized pixels, each against a computation by hand; zero errors give
 // the bytes of a config without them; Monte Carlo draws of the calibration
 // leave every trial's start as it was.
 #include <catch2/catch.hpp>
@@ -53,6 +53,8 @@ TEST_CASE("zero calibration and hand-eye errors and no quantization give the byt
   j["calibration_error"] = {{"fx_rel", 0}, {"fy_rel", 0}, {"cx_px", 0}, {"cy_px", 0}};
   j["hand_eye_error"] = {{"translation", {0, 0, 0}}, {"thetau_deg", {0, 0, 0}}};
   j["noise"]["quantization_px"] = 0;
+  j["camera"]["kud"] = 0;
+  j["camera"]["kdu"] = 0;
   CHECK(rows(parse(j)) == plain);
 }
 
@@ -137,4 +139,51 @@ TEST_CASE("Monte Carlo calibration draws: log-normal focal errors, the starts un
   }
   CHECK(std::sqrt(s2 / (2 * n)) == Approx(0.05).epsilon(0.05));
   CHECK(std::sqrt(c2 / (2 * n)) == Approx(4).epsilon(0.05));
+}
+
+TEST_CASE("radial distortion: the pixels are the lens's, read back through the believed model", "[camera_errors]") {
+  // By hand, from each row's pose: x = X/Z, u = cx + fx x (1 + kud r^2) (ViSP's
+  // meter-to-pixel conversion with distortion); s = x_d (1 + kdu r_d^2) for the
+  // pinhole reading x_d of that pixel (its pixel-to-meter conversion).
+  for (const double kdu : {0.0, 0.28}) {
+    INFO("kdu " << kdu);
+    auto j = base();
+    j["camera"]["kud"] = -0.25;
+    j["camera"]["kdu"] = kdu;
+    j["control"]["max_iterations"] = 80;
+    const Config c = parse(j);
+    const States st = run(c);
+    REQUIRE(st.uv.size() > 50);
+    for (std::size_t k = 0; k < st.uv.size(); ++k) {
+      for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
+        const Vec3 X = st.pose[k].act(c.points.col(i));
+        const double x = X.x() / X.z(), y = X.y() / X.z(), r2 = x * x + y * y;
+        const double u = 320 + 800 * x * (1 - 0.25 * r2), v = 240 + 780 * y * (1 - 0.25 * r2);
+        CHECK(st.uv[k][2 * i] == Approx(u).epsilon(1e-13));
+        CHECK(st.uv[k][2 * i + 1] == Approx(v).epsilon(1e-13));
+        const double xd = (u - 320) / 800, yd = (v - 240) / 780, rd2 = xd * xd + yd * yd;
+        CHECK(st.s[k][2 * i] == Approx(xd * (1 + kdu * rd2)).epsilon(1e-12));
+        CHECK(st.s[k][2 * i + 1] == Approx(yd * (1 + kdu * rd2)).epsilon(1e-12));
+      }
+    }
+  }
+}
+
+TEST_CASE("radial distortion: the servo still reaches the desired pose, read through any model", "[camera_errors]") {
+  // The goal image is read through the same lens and model as the current one,
+  // and both maps are one-to-one near the centre: s = s* only at the goal pose.
+  for (const double kdu : {0.0, 0.28, -0.2}) {
+    INFO("kdu " << kdu);
+    auto j = base();
+    j["camera"]["kud"] = -0.25;
+    j["camera"]["kdu"] = kdu;
+    j["control"]["max_iterations"] = 2000;
+    const Config c = parse(j);
+    TrialResult r;
+    const States st = run(c, &r);
+    REQUIRE(r.status == Status::converged);
+    const SE3 err = st.pose.back() * c.cdMo.inverse();
+    CHECK(err.translation().norm() < 1e-4);
+    CHECK(so3::log(err.rotation()).norm() < 1e-4);
+  }
 }

@@ -3,8 +3,11 @@
 // twist computed d rows earlier; zero delays give today's bytes.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <string>
 #include <vector>
 
+#include "ibvs/experiment/planning/draw.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
 #include "support/scene.hpp"
@@ -89,4 +92,71 @@ TEST_CASE("zero delays give the bytes of a config without them", "[delay]") {
   j["control"]["measurement_delay"] = 0;
   j["control"]["command_delay"] = 0;
   CHECK(rows(j) == plain);
+}
+
+TEST_CASE("Monte Carlo draws of the delays and the quantization: uniform on their ranges, each trial as if fixed",
+          "[delay][mc]") {
+  auto j = base();
+  j["monte_carlo"] = {{"initial_translation_sigma", 0.01}};
+  j["noise"] = {{"pixel_sigma", 0.3}};
+  const Config plain = config::parse(j, "test.json");
+  j["control"]["measurement_delay"] = 1;
+  j["monte_carlo"]["measurement_delay_max"] = 3;
+  j["monte_carlo"]["command_delay_max"] = 2;
+  j["noise"]["quantization_px"] = 0.5;
+  j["monte_carlo"]["quantization_px_max"] = 2.0;
+  const Config drawn = config::parse(j, "test.json");
+  std::vector<int> md(4, 0), cd(3, 0);
+  double q_sum = 0;
+  const int n = 3000;
+  for (int k = 0; k < n; ++k) {
+    const TrialSetup a = experiment::trial_setup(plain, k), b = experiment::trial_setup(drawn, k);
+    REQUIRE(a.cMo.translation() == b.cMo.translation());  // common random numbers: the starts are the same
+    REQUIRE(b.measurement_delay >= 1);
+    REQUIRE(b.measurement_delay <= 3);
+    REQUIRE(b.command_delay >= 0);
+    REQUIRE(b.command_delay <= 2);
+    REQUIRE(b.quantization_px >= 0.5);
+    REQUIRE(b.quantization_px <= 2.0);
+    ++md[b.measurement_delay], ++cd[b.command_delay], q_sum += b.quantization_px;
+  }
+  // Uniform: each of the 3 values about n / 3 (5 sigma of a binomial is about 130).
+  for (int d = 1; d <= 3; ++d) CHECK(std::abs(md[d] - n / 3) < 130);
+  for (int d = 0; d <= 2; ++d) CHECK(std::abs(cd[d] - n / 3) < 130);
+  CHECK(q_sum / n == Approx(1.25).epsilon(0.02));
+
+  // A trial with drawn values runs as the config with those values fixed.
+  const std::uint64_t k = 7;
+  const TrialSetup b = experiment::trial_setup(drawn, k);
+  auto fixed = j;
+  fixed["control"]["measurement_delay"] = b.measurement_delay;
+  fixed["control"]["command_delay"] = b.command_delay;
+  fixed["noise"]["quantization_px"] = b.quantization_px;
+  fixed["monte_carlo"].erase("measurement_delay_max");
+  fixed["monte_carlo"].erase("command_delay_max");
+  fixed["monte_carlo"].erase("quantization_px_max");
+  const Config cf = config::parse(fixed, "test.json");
+  const TrialSetup f = experiment::trial_setup(cf, k);
+  REQUIRE(f.cMo.translation() == b.cMo.translation());
+  const auto rows = [](const Config& c, const TrialSetup& s) {
+    test::TraceRows t;
+    Workspace ws(c);
+    run_trial(c, ws, s, &t);
+    return t.rows;
+  };
+  CHECK(rows(drawn, b) == rows(cf, f));
+}
+
+TEST_CASE("a drawn range below its fixed value is a config error naming the key", "[delay][mc]") {
+  auto j = base();
+  j["control"]["measurement_delay"] = 4;
+  j["monte_carlo"] = {{"measurement_delay_max", 2}};
+  try {
+    (void)config::parse(j, "bad.json");
+    FAIL("accepted measurement_delay_max below control.measurement_delay");
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    CHECK(m.find("/monte_carlo/measurement_delay_max") != std::string::npos);
+    CHECK(m.find("control.measurement_delay = 4") != std::string::npos);
+  }
 }

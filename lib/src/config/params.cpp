@@ -41,6 +41,9 @@ const config::Fields<MonteCarloParams>& monte_carlo_fields() {
       F::integer("max_redraws", &M::max_redraws, "1000", "Impossible starts redrawn (from the same stream) before the trial is given up with status error.", within(0, 1e6)),
       F::number("calibration_focal_sigma", &M::calibration_focal_sigma, "0", "Std. dev. sigma of the error of each focal length of the camera the controller and the estimators believe, drawn per trial on top of /calibration_error as f exp(sigma n) (0.05: about 5 %).", within(0, 0.5)),
       F::number("calibration_center_sigma_px", &M::calibration_center_sigma, "0", "Std. dev. of the error of each coordinate of the believed principal point, drawn per trial, px.", at_least(0)),
+      F::integer("measurement_delay_max", &M::measurement_delay_max, "0", "When above control.measurement_delay, each trial draws its measurement delay uniformly from control.measurement_delay to this, frames (0: not drawn).", within(0, 1000)),
+      F::integer("command_delay_max", &M::command_delay_max, "0", "When above control.command_delay, each trial draws its command delay uniformly from control.command_delay to this, frames (0: not drawn).", within(0, 1000)),
+      F::number("quantization_px_max", &M::quantization_px_max, "0", "When above noise.quantization_px, each trial draws its detector resolution uniformly between noise.quantization_px and this, px (0: not drawn).", within(0, 1000)),
   };
   return f;
 }

@@ -57,6 +57,12 @@ const Fields<Pinhole>& camera_fields() {
       F::number("cy", &Pinhole::cy, "", "Principal point y, px."),
       F::integer("width", &Pinhole::width, "", "Image width, px.", within(1, 1e6)),
       F::integer("height", &Pinhole::height, "", "Image height, px.", within(1, 1e6)),
+      F::number("kud", &Pinhole::kud, "0",
+                "Radial distortion of the lens (ViSP's kud): a point at normalized radius r images at the pinhole pixel of (x, y) (1 + kud r^2).",
+                within(-10, 10)),
+      F::number("kdu", &Pinhole::kdu, "0",
+                "The distortion model the controller and the estimators read pixels with (ViSP's kdu): x = x_d (1 + kdu r_d^2) for the pinhole reading x_d; 0 reads the pixels as measured.",
+                within(-10, 10)),
   };
   return f;
 }

@@ -170,7 +170,7 @@ void check_visible(const Config& c, const SE3& cMo, const std::string& path, Dia
   }
   for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
     const Vec3 X = cMo.act(c.points.col(i));
-    const Vec2 uv = c.camera.to_pixel(X.head<2>() / X.z());
+    const Vec2 uv = c.camera.to_pixel_distorted(X.head<2>() / X.z());
     if (!X.allFinite() || (X.z() > kMinDepth && !uv.allFinite())) {
       // Values near the largest double overflow in R X + t or in the projection:
       // say so, rather than "behind the camera (Z = nan m)".
@@ -344,6 +344,18 @@ Config parse(const json& j, const std::string& file) {
     c.hand_eye_error = true;
   }
   c.monte_carlo = experiment::read_monte_carlo(top.raw("monte_carlo"), d);
+  {  // a drawn range starts at the fixed value: a maximum below it is a typo, not a range
+    const experiment::MonteCarloParams& m = c.monte_carlo;
+    const auto range = [&](const char* key, double max, double base, const char* base_key) {
+      if (max > 0 && max < base)
+        d.error(fmt::format("/monte_carlo/{}", key),
+                fmt::format("expected at least {} = {} (the smallest value drawn), or 0 not to draw, found {}", base_key,
+                            base, max));
+    };
+    range("measurement_delay_max", m.measurement_delay_max, c.control.measurement_delay, "control.measurement_delay");
+    range("command_delay_max", m.command_delay_max, c.control.command_delay, "control.command_delay");
+    range("quantization_px_max", m.quantization_px_max, c.noise.quantization_px, "noise.quantization_px");
+  }
   c.sweep = experiment::read_sweep(top.raw("sweep"), d);
   top.check_unknown();
 

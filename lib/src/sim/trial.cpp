@@ -1,5 +1,7 @@
 #include "ibvs/sim/trial.hpp"
 
+#include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -39,11 +41,13 @@ Workspace::Workspace(const Config& c)
       estimator(c.make_estimator(EstimatorSetup{c.believed_camera, n, c.noise.pixel_sigma, c.control.dt,
                                                          c.noise.velocity_sigma_v, c.noise.velocity_sigma_w})) {
   extras.resize(static_cast<Eigen::Index>(estimator->extra_columns().size()), n);
-  if (const int d = c.control.measurement_delay; d > 0) {
+  // Sized for the largest delay a trial of c can have (Monte Carlo may draw one).
+  if (const int d = std::max(c.control.measurement_delay, c.monte_carlo.measurement_delay_max); d > 0) {
     in_flight.resize(static_cast<std::size_t>(d) + 1);
     for (PastFrame& slot : in_flight) slot = {VecX(2 * n), VecX(2 * n), VecX(n), VecX(m)};
   }
-  if (const int d = c.control.command_delay; d > 0) commands.assign(static_cast<std::size_t>(d) + 1, Twist::Zero());
+  if (const int d = std::max(c.control.command_delay, c.monte_carlo.command_delay_max); d > 0)
+    commands.assign(static_cast<std::size_t>(d) + 1, Twist::Zero());
 }
 
 Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
@@ -53,11 +57,15 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   project(ws_.X_c, ws_.s_star, ws_.z_star);
   const Pinhole& cam = c.camera;
   const Pinhole& bel = setup.believed;
-  miscalibrated_ = bel.fx != cam.fx || bel.fy != cam.fy || bel.cx != cam.cx || bel.cy != cam.cy;
-  command_errors_ = c.control.command_delay > 0 || c.hand_eye_error;
+  miscalibrated_ = bel.fx != cam.fx || bel.fy != cam.fy || bel.cx != cam.cx || bel.cy != cam.cy || cam.kud != 0 ||
+                   bel.kdu != 0;
+  undistorting_ = bel.kdu != 0;
+  command_errors_ = setup.command_delay > 0 || c.hand_eye_error;
+  assert(static_cast<std::size_t>(setup.measurement_delay) < std::max<std::size_t>(ws.in_flight.size(), 1));
+  assert(static_cast<std::size_t>(setup.command_delay) < std::max<std::size_t>(ws.commands.size(), 1));
   if (miscalibrated_)  // the goal image as the controller reads it: its pixels through the believed camera
     for (Eigen::Index i = 0; i < ws_.n; ++i)
-      ws_.s_star.segment<2>(2 * i) = bel.to_normalized(cam.to_pixel(ws_.s_star.segment<2>(2 * i)));
+      ws_.s_star.segment<2>(2 * i) = bel.read(cam.to_pixel_distorted(ws_.s_star.segment<2>(2 * i)));
   if (ws_.cartesian) {
     stack_interaction(ws_.s_star, ws_.z_star, ws_.L_star);
   } else {
@@ -90,6 +98,28 @@ bool Trial::measure_features() {
   e_norm_px_ = std::sqrt(px2);
   e_true_px_ = std::sqrt(true2);
   if (w.features.reads_pose()) measure_pose();
+  return true;
+}
+
+bool Trial::read_undistorted() {
+  // measure()'s end when the controller undistorts: s = believed.read(uv), and
+  // for Cartesian points e = s - s* (the other families form theirs later).
+  auto& w = ws_;
+  const Pinhole& bel = setup_.believed;
+  double px2 = 0, true2 = 0;
+  for (Eigen::Index i = 0; i < w.n; ++i) {
+    const Vec2 si = bel.read(w.uv.segment<2>(2 * i));
+    const Vec2 ss = w.s_star.segment<2>(2 * i);
+    w.s.segment<2>(2 * i) = si;
+    if (w.cartesian) w.e.segment<2>(2 * i) = si - ss;
+    const Vec2 p = (si - ss).cwiseProduct(Vec2(bel.fx, bel.fy));
+    const Vec2 t = (w.s_true.segment<2>(2 * i) - ss).cwiseProduct(Vec2(bel.fx, bel.fy));
+    px2 += p.squaredNorm(), true2 += t.squaredNorm();
+  }
+  if (w.cartesian) e_norm_ = w.e.norm();
+  e_norm_px_ = std::sqrt(px2);
+  e_true_px_ = std::sqrt(true2);
+  if (!w.cartesian && w.features.reads_pose()) measure_pose();
   return true;
 }
 
@@ -134,6 +164,7 @@ bool Trial::measure() {
   double *Xc = w.X_c.data(), *z = w.z.data(), *s_true = w.s_true.data(), *uvm = w.uv.data();
   // One projection per point serves the visibility test, s_true and the pixels
   // (the same divisions visible() and project() would each do again).
+  const bool lens = cam.kud != 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Vec3 X = cMo.act(Eigen::Map<const Vec3>(P + 3 * i));
     Eigen::Map<Vec3>(Xc + 3 * i) = X;
@@ -142,7 +173,7 @@ bool Trial::measure() {
       return false;
     }
     const Vec2 s_i(X.x() / X.z(), X.y() / X.z());
-    const Vec2 uv = cam.to_pixel(s_i);
+    const Vec2 uv = lens ? cam.to_pixel_distorted(s_i) : cam.to_pixel(s_i);
     if (!cam.in_image(uv)) {
       fail(Status::feature_lost, fmt::format("point {} left the image at iteration {}", i, k_));
       return false;
@@ -159,7 +190,7 @@ bool Trial::measure() {
   const Pinhole bel = setup_.believed;
   if (miscalibrated_)
     for (Eigen::Index i = 0; i < n; ++i)
-      Eigen::Map<Vec2>(s_true + 2 * i) = bel.to_normalized(Eigen::Map<const Vec2>(uvm + 2 * i));
+      Eigen::Map<Vec2>(s_true + 2 * i) = bel.read(Eigen::Map<const Vec2>(uvm + 2 * i));
 
   const NoiseParams& nz = cfg_.noise;
   const bool noisy = nz.pixel_sigma > 0 || nz.outlier_probability > 0;
@@ -183,11 +214,12 @@ bool Trial::measure() {
     }
     rng_ = rng;
   }
-  if (nz.quantization_px > 0) {  // a detector of that resolution: the pixel grid, after the noise
-    const double q = nz.quantization_px;
+  if (setup_.quantization_px > 0) {  // a detector of that resolution: the pixel grid, after the noise
+    const double q = setup_.quantization_px;
     for (Eigen::Index u = 0; u < 2 * n; ++u) uvm[u] = q * std::round(uvm[u] / q);
   }
 
+  if (undistorting_) return read_undistorted();  // out of line, as the other families
   if (!w.cartesian) return measure_features();  // out of line: the point path's code stays as it was
 
   // s = to_normalized(uv) with the believed camera, e = s - s*, and the pixel
@@ -217,7 +249,7 @@ bool Trial::measure() {
 
 bool Trial::delay_measurement() {
   auto& w = ws_;
-  const int d = cfg_.control.measurement_delay;
+  const int d = setup_.measurement_delay;
   const std::size_t slots = w.in_flight.size();
   Workspace::PastFrame& now = w.in_flight[static_cast<std::size_t>(k_) % slots];
   now.s = w.s, now.s_true = w.s_true, now.z = w.z, now.e = w.e;
@@ -236,7 +268,7 @@ void Trial::command_delay(Twist& v_exec) {
   if (w.commands.empty()) return;
   const std::size_t slots = w.commands.size();
   w.commands[static_cast<std::size_t>(k_) % slots] = v_;
-  const int dc = cfg_.control.command_delay;
+  const int dc = setup_.command_delay;
   v_exec = k_ >= dc ? w.commands[static_cast<std::size_t>(k_ - dc) % slots] : Twist::Zero();
 }
 
@@ -273,7 +305,7 @@ Status Trial::step(TraceSink* sink) {
   if (status_ != Status::running) return status_;
   if (!measure()) return status_;
   auto& w = ws_;
-  const int delay = cfg_.control.measurement_delay;
+  const int delay = setup_.measurement_delay;
   if (delay > 0 && !delay_measurement()) return wait_row(sink);
 
   const Frame frame{k_ - delay, w.s, w.z, w.z_star, cMc_prev_, v_prev_};

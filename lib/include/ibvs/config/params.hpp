@@ -28,6 +28,10 @@ struct MonteCarloParams {
   int max_redraws = 1000;                // impossible starts tolerated before the trial is an error
   double calibration_focal_sigma = 0;     // relative, per focal length of the believed camera
   double calibration_center_sigma = 0;    // px, per coordinate of the believed principal point
+  int measurement_delay_max = 0;          // frames: drawn uniformly from control.measurement_delay up to this
+  int command_delay_max = 0;              // frames: the same for control.command_delay
+  double quantization_px_max = 0;         // px: drawn uniformly from noise.quantization_px up to this
+  bool draws_delays() const { return measurement_delay_max > 0 || command_delay_max > 0; }
 };
 
 /// /points given as an object: a planar grid or a random cloud in a box.

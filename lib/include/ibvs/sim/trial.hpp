@@ -27,9 +27,13 @@ struct TrialSetup {
   SE3 cdMo;        // desired pose
   std::uint64_t trial = 0;
   Pinhole believed;  // the intrinsics the controller converts pixels with
+  int measurement_delay = 0;  // frames (control.measurement_delay, or drawn per trial)
+  int command_delay = 0;      // frames (control.command_delay, or drawn)
+  double quantization_px = 0;  // detector resolution (noise.quantization_px, or drawn)
 
   static TrialSetup nominal(const Config& c, std::uint64_t trial = 0) {
-    return {c.points, c.cMo, c.cdMo, trial, c.believed_camera};
+    return {c.points,  c.cMo, c.cdMo, trial, c.believed_camera, c.control.measurement_delay, c.control.command_delay,
+            c.noise.quantization_px};
   }
 };
 
@@ -50,7 +54,7 @@ struct Workspace {
   SE3 cdMc;             // measured camera pose in the goal frame (families that read a pose)
   std::unique_ptr<FeatureWork> fwork;
   /// What the controller will see of a frame under a measurement delay: one
-  /// slot per frame in flight (control.measurement_delay + 1, none without).
+  /// slot per frame in flight (the largest delay of the config + 1, none without).
   struct PastFrame {
     VecX s, s_true, z, e;
     double e_norm = 0, e_norm_px = 0, e_true_px = 0;
@@ -58,7 +62,7 @@ struct Workspace {
     Twist v_prev = Twist::Zero();
   };
   std::vector<PastFrame> in_flight;
-  std::vector<Twist> commands;  // the twists not yet executed (control.command_delay + 1 slots)
+  std::vector<Twist> commands;  // the twists not yet executed (the largest command delay + 1 slots)
   VecX zhat, zstd;   // estimator output
   VecX depth_err;    // 100 |zhat - z| / z per point, of the last row emitted
   VecX unc;          // estimator's relative uncertainties (active estimation)
@@ -140,6 +144,8 @@ class Trial {
   bool measure();
   /// measure()'s end for a family other than Cartesian points: s and the pixel errors.
   [[gnu::noinline]] bool measure_features();
+  /// measure()'s end when the believed camera undistorts (kdu): s read through its model.
+  [[gnu::noinline]] bool read_undistorted();
   /// The family's s, e = s - s* and ||e||, L_hat by control.interaction, and Le = pinv(L_hat) e.
   [[gnu::noinline]] const MatX6* solve_features(Vec6& Le);
   /// The measured pose cdMc (pose-based families): the simulation's, times the configured noise.
@@ -174,7 +180,8 @@ class Trial {
   const MatX6* L_used_ = nullptr;     // the workspace matrix the law read at this iteration
   mutable bool L_pending_ = false;    // L_used_ is ws_.L, not formed yet
   Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
-  bool miscalibrated_ = false;        // setup_.believed differs from the true camera
+  bool miscalibrated_ = false;        // the controller reads pixels otherwise than the true pinhole
+  bool undistorting_ = false;         // ... through a distortion model (believed kdu)
   bool command_errors_ = false;       // a command delay or a hand-eye error: the robot does not execute v_ as is
   RowSummary last_;
   Status status_ = Status::running;

@@ -1,5 +1,6 @@
 #include "ibvs/experiment/planning/draw.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,7 +30,7 @@ bool possible_start(const Config& c, const Points3& P, const SE3& cMo, double ma
       if (why) *why = fmt::format("point {} behind the camera (Z = {:.4g} m)", i, X.z());
       return false;
     }
-    const Vec2 uv = cam.to_pixel(X.head<2>() / X.z());
+    const Vec2 uv = cam.to_pixel_distorted(X.head<2>() / X.z());
     if (!(uv.x() >= margin && uv.x() <= cam.width - 1 - margin && uv.y() >= margin &&
           uv.y() <= cam.height - 1 - margin)) {
       if (why) *why = fmt::format("point {} at ({:.1f}, {:.1f}) px, outside the image{}", i, uv.x(), uv.y(),
@@ -58,6 +59,9 @@ bool trials_can_differ(const Config& c, std::string* why) {
   const bool perturbed = m.initial_translation_sigma > 0 || m.initial_rotation_sigma > 0 ||
                          m.desired_translation_sigma > 0 || m.desired_rotation_sigma > 0 || m.point_sigma > 0 ||
                          m.calibration_focal_sigma > 0 || m.calibration_center_sigma > 0 ||
+                         m.measurement_delay_max > c.control.measurement_delay ||
+                         m.command_delay_max > c.control.command_delay ||
+                         m.quantization_px_max > c.noise.quantization_px ||
                          (c.point_generator.kind == PointGenerator::Kind::cloud && c.point_generator.resample);
   const bool noisy = n.pixel_sigma > 0 || n.velocity_sigma_v > 0 || n.velocity_sigma_w > 0 || n.outlier_probability > 0;
   const Workspace ws(c);  // the estimator as the trials build it
@@ -97,6 +101,16 @@ DrawnSetup draw_trial_setup(const Config& c, std::uint64_t k) {
         b.fx *= std::exp(m.calibration_focal_sigma * n[0]), b.fy *= std::exp(m.calibration_focal_sigma * n[1]);
         b.cx += m.calibration_center_sigma * n[2], b.cy += m.calibration_center_sigma * n[3];
       }
+      // Then the delays and the detector's resolution, each only when its range is open.
+      const auto draw_int = [&](int lo, int hi) {  // uniform on lo..hi
+        return std::min(hi, lo + static_cast<int>(rng.uniform() * (hi - lo + 1)));
+      };
+      if (m.measurement_delay_max > c.control.measurement_delay)
+        s.measurement_delay = draw_int(c.control.measurement_delay, m.measurement_delay_max);
+      if (m.command_delay_max > c.control.command_delay)
+        s.command_delay = draw_int(c.control.command_delay, m.command_delay_max);
+      if (m.quantization_px_max > c.noise.quantization_px)
+        s.quantization_px = rng.uniform(c.noise.quantization_px, m.quantization_px_max);
       return out;
     }
     if (attempt >= m.max_redraws) {

@@ -41,7 +41,10 @@ bool trials_can_differ(const Config& c, std::string* why = nullptr);
 /// Trial k's setup. Draw order per attempt (always all of it, so that cells
 /// of a sweep with different sigmas share the same underlying normals):
 /// initial pose (dt: 3 normals, dtheta: 3 normals), desired pose (3 + 3),
-/// a resampled cloud (3 uniforms per point), point noise (3 normals per point).
+/// a resampled cloud (3 uniforms per point), point noise (3 normals per point);
+/// then, once a start is possible and only where configured, the believed
+/// camera (4 normals), the measurement delay, the command delay and the
+/// quantization (a uniform each).
 /// Translation: t <- t + sigma_t n; rotation: R <- exp(sigma_r n) R (a turn about
 /// the camera axes through the object origin, so the object stays where it was).
 /// Without a monte_carlo block and a resampled cloud nothing is drawn: the nominal setup.
