@@ -1,5 +1,5 @@
-// ibvs plot DIR: the figures of a result folder (run, mc, sweep or a batch of
-// them), drawn by share/plot/ibvs_plot.py with matplotlib. This file only finds
+// ibvs plot DIR...: the figures of result folders (run, mc, sweep or a batch of
+// them, or several compared), drawn by share/plot/ibvs_plot.py with matplotlib. This file only finds
 // python3 and the script and hands over; what is drawn is the script's (docs/plotting.md).
 #include <cerrno>
 #include <cstdlib>
@@ -28,10 +28,13 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PlotOptions {
-  std::string dir;
-  std::string format = "png";
-  std::string out;  // default: DIR/figures (the script's default)
-  std::string x;    // sweep axis on the x axis (default: the script picks)
+  std::vector<std::string> dirs;
+  std::string format;  // default: the script's (png; pdf with --style paper)
+  std::string out;     // default: DIR/figures (the script's default)
+  std::string x;       // sweep axis on the x axis (default: the script picks)
+  std::string style = "default";
+  std::string size;  // WxH inches, checked by the script
+  int title = 0;     // > 0 --title, < 0 --no-title, 0 the style's choice
 };
 
 bool is_executable(const fs::path& p) {
@@ -91,10 +94,14 @@ int run_plot(const PlotOptions& o) {
     return kBadInput;
   }
 
-  std::vector<std::string> args = {python.string(), script.string(), "--format", o.format};
+  std::vector<std::string> args = {python.string(), script.string(), "--style", o.style};
+  if (!o.format.empty()) args.insert(args.end(), {"--format", o.format});
   if (!o.out.empty()) args.insert(args.end(), {"--out", o.out});
   if (!o.x.empty()) args.insert(args.end(), {"--x", o.x});
-  args.insert(args.end(), {"--", o.dir});  // a folder named "-x" stays a folder
+  if (!o.size.empty()) args.insert(args.end(), {"--size", o.size});
+  if (o.title != 0) args.emplace_back(o.title > 0 ? "--title" : "--no-title");
+  args.emplace_back("--");  // a folder named "-x" stays a folder
+  args.insert(args.end(), o.dirs.begin(), o.dirs.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -127,24 +134,40 @@ int run_plot(const PlotOptions& o) {
 
 void setup_plot(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<PlotOptions>();
-  CLI::App* sub = app.add_subcommand("plot", "Draw the figures of a result folder (run, mc, sweep, batch) with matplotlib");
-  sub->add_option("dir", o->dir, "Result folder of ibvs run, mc, sweep or batch")->required();
-  sub->add_option("--format", o->format, "Figure file format")
-      ->check(CLI::IsMember({"png", "pdf", "svg"}))
+  CLI::App* sub = app.add_subcommand("plot", "Draw the figures of result folders (run, mc, sweep, batch) with matplotlib, "
+                                             "or compare several");
+  sub->add_option("dir", o->dirs, "Result folders of ibvs run, mc, sweep or batch (several: compared)")->required();
+  sub->add_option("--format", o->format, "Figure file format (default: png; pdf with --style paper)")
+      ->check(CLI::IsMember({"png", "pdf", "svg"}));
+  sub->add_option("-o,--out", o->out,
+                  "Folder of the figures (default: DIR/figures; with several DIRs, figures/ in their nearest "
+                  "common parent folder)");
+  sub->add_option("--x", o->x, "Sweep axis on the x axis (default: the first numeric axis, the first categorical "
+                               "one for the comparisons)");
+  sub->add_option("--style", o->style, "paper: one-column sizes (3.5 in wide) and fonts, no titles, PDF")
+      ->check(CLI::IsMember({"default", "paper"}))
       ->capture_default_str();
-  sub->add_option("-o,--out", o->out, "Folder of the figures (default: DIR/figures)");
-  sub->add_option("--x", o->x, "Sweep axis on the x axis (default: the first numeric axis)");
+  sub->add_option("--size", o->size, "Every figure WIDTHxHEIGHT inches, e.g. 3.5x2.4");
+  CLI::Option* title = sub->add_flag_callback("--title", [o] { o->title = 1; },
+                                              "Figure titles (the default, but with --style paper)");
+  title->excludes(sub->add_flag_callback("--no-title", [o] { o->title = -1; }, "No figure titles"));
   sub->footer(
       "Draws what fits the folder: for a run (trace.csv) the image-plane trajectories, the feature\n"
       "error, the velocities, the camera path in 3D, the depths with their +-2 sigma band, the condition\n"
-      "number of L_hat and the estimator's extra columns; for mc (trials.csv) the success rate with its\n"
-      "Wilson interval and histograms of iterations and depth error; for a sweep (sweep.csv) the same\n"
-      "against the swept parameter; a batch folder figure by figure into FIGDIR/<subfolder>/.\n"
-      "Prints the files it wrote. Needs python3 and Debian's python3-matplotlib (IBVS_PYTHON picks\n"
-      "another interpreter). docs/plotting.md.\n"
+      "number of L_hat and the estimator's extra columns (NIS with its chi-square band, ESS / M); for mc\n"
+      "(trials.csv) the outcomes, the success rate with its Wilson interval and histograms of iterations\n"
+      "and depth error; for a sweep (sweep.csv) lines against a numeric axis (log where the values span\n"
+      "decades) and, over a categorical axis such as estimator, box plots of final depth error and\n"
+      "iterations per category with the success rates as points with their intervals; with the\n"
+      "traces of mc/sweep --traces, the median and 10-90 % band of depth and feature error against\n"
+      "iteration. A batch folder: each member into FIGDIR/<member>/, then its runs overlaid and its\n"
+      "studies compared. Several DIRs: runs overlaid (one curve per folder), studies compared (one\n"
+      "category per folder). Prints the files it wrote. Needs python3 and Debian's python3-matplotlib\n"
+      "(IBVS_PYTHON picks another interpreter). docs/plotting.md.\n"
       "Examples:\n"
-      "  ibvs plot results/visp-tutorial\n"
-      "  ibvs plot results/estimator-sweep --format pdf --out paper/figures\n"
+      "  ibvs plot results/visp-tutorial/run\n"
+      "  ibvs plot results/estimator-sweep/sweep --style paper --out paper/figures\n"
+      "  ibvs plot results/gpf/mc results/ekf/mc --out figures/gpf-vs-ekf\n"
       "Exit status: 0 done; 1 a figure failed; 2 nothing was drawn (not a result folder, bad command line,\n"
       "python3 or matplotlib missing).");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_plot(*o); }); });

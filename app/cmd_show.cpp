@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <optional>
@@ -263,6 +264,75 @@ std::string member_status(const fs::path& dir, Kind k) {
   return "unknown";
 }
 
+/// A number of a record ("-" when absent or null: not finite) in the format f.
+std::string num(const json& j, const char* f) {
+  return j.is_number() ? fmt::format(fmt::runtime(f), j.get<double>()) : "-";
+}
+
+/// A field of a record, "-" when it is absent.
+const json& at(const json& j, std::initializer_list<const char*> path) {
+  static const json none;
+  const json* p = &j;
+  for (const char* k : path) {
+    if (!p->is_object() || !p->contains(k)) return none;
+    p = &(*p)[k];
+  }
+  return *p;
+}
+
+/// Rows of text as columns two spaces apart, each as wide as its widest cell, under an indent.
+std::string columns(const std::vector<std::vector<std::string>>& rows) {
+  std::vector<std::size_t> w;
+  for (const auto& r : rows) {
+    w.resize(std::max(w.size(), r.size()));
+    for (std::size_t c = 0; c < r.size(); ++c) w[c] = std::max(w[c], r[c].size());
+  }
+  std::string out;
+  for (const auto& r : rows) {
+    std::string line = " ";
+    for (std::size_t c = 0; c < r.size(); ++c)
+      line += c + 1 < r.size() ? fmt::format(" {:<{}} ", r[c], w[c]) : " " + r[c];
+    out += line + "\n";
+  }
+  return out;
+}
+
+/// The members of a batch side by side: one table of its runs and one of its mc, each when
+/// there are two or more (a sweep prints its own table of cells).
+std::string comparison_tables(const std::vector<fs::path>& members) {
+  std::vector<std::vector<std::string>> runs = {
+      {"run", "estimator", "status", "iterations", "error px", "depth % mean", "depth % max"}};
+  std::vector<std::vector<std::string>> mcs = {
+      {"mc", "estimator", "trials", "success %", "95 % interval", "iter med", "depth % med", "depth % p90"}};
+  for (const auto& m : members) {
+    const Kind k = leaf_kind(m);
+    try {
+      const json j = record_of(m, k);
+      const std::string name = m.filename().string();
+      if (k == Kind::run)
+        runs.push_back({name, j.value("estimator", "?"), j.value("status", "?"), num(at(j, {"iterations"}), "{:.0f}"),
+                        num(at(j, {"final_error_norm_px"}), "{:.4g}"), num(at(j, {"depth_error_pct_mean"}), "{:.3g}"),
+                        num(at(j, {"depth_error_pct_max"}), "{:.3g}")});
+      else if (k == Kind::monte_carlo) {
+        const json& ci = at(j, {"success_rate_ci95"});
+        const bool has_ci = ci.is_array() && ci.size() == 2 && ci[0].is_number() && ci[1].is_number();
+        mcs.push_back({name, j.value("estimator", "?"), num(at(j, {"trials_done"}), "{:.0f}"),
+                       num(j.value("success_rate", json()).is_number() ? json(100 * j["success_rate"].get<double>()) : json(), "{:.1f}"),
+                       has_ci ? fmt::format("{:.1f} .. {:.1f}", 100 * ci[0].get<double>(), 100 * ci[1].get<double>()) : "-",
+                       num(at(j, {"iterations_to_converge", "median"}), "{:.4g}"),
+                       num(at(j, {"final_depth_error_pct", "median"}), "{:.3g}"),
+                       num(at(j, {"final_depth_error_pct", "p90"}), "{:.3g}")});
+      }
+    } catch (const std::exception&) {
+      // An unreadable record is said in the member list and in its own summary.
+    }
+  }
+  std::string out;
+  if (runs.size() > 2) out += "\n" + columns(runs);
+  if (mcs.size() > 2) out += "\n" + columns(mcs);
+  return out;
+}
+
 int run_show(const ShowOptions& o) {
   const fs::path dir = o.dir;
   std::error_code ec;
@@ -295,6 +365,7 @@ int run_show(const ShowOptions& o) {
     oprint("{}: batch of {} results\n", dir.string(), members.size());
     for (const auto& m : members)
       oprint("  {:<{}}  {:<16}  {}\n", m.filename().string(), w, kind_name(leaf_kind(m)), member_status(m, leaf_kind(m)));
+    oprint("{}", comparison_tables(members));
     int code = kOk;
     for (const auto& m : members) {
       oprint("\n== {}\n{}", m.string(), show_one(m, leaf_kind(m), color));
@@ -328,7 +399,8 @@ void setup_show(CLI::App& app, int& exit_code) {
       "  ibvs show results/four-points-mc             # every result of that config (run, mc, sweep, ...)\n"
       "A run folder is read from run.json (an older one with only trace.csv: its last row); mc and sweep\n"
       "from summary.json and trials.csv; a shard from manifest.json and trials.csv; a batch folder lists\n"
-      "its members, then prints each one's summary. docs/file-formats.md.\n"
+      "its members, compares them (a table of its runs and one of its mc, when there are two or more),\n"
+      "then prints each one's summary. docs/file-formats.md.\n"
       "Exit status: 0 shown; 2 not a result folder, a record that cannot be read, or rows that do not match\n"
       "the digest their manifest.json records (the summary is printed, then what does not match).");
   sub->callback([o, &exit_code] { exit_code = guarded([&] { return run_show(*o); }); });

@@ -1,12 +1,15 @@
 #!/usr/bin/python3
 """ctest plot.figures_of_every_kind: `ibvs plot` on real folders of each kind.
 
-  check_plot.py IBVS_BINARY SOURCE_DIR
+  check_plot.py IBVS_BINARY [SOURCE_DIR]
 
 Makes a run (ekf: a depth band and an extra column), an mc (20 trials), a sweep
 and a batch with the real binary, runs `ibvs plot` on each and checks the files
-it writes: the set of names per kind, PNG magic and size, the list it prints,
---format svg and --out; its exit codes and messages (not a folder, no result,
+it writes: the set of names per kind, that each is a real, non-empty figure
+(a PNG not of one colour, a PDF with a page, an SVG with paths), the list it
+prints, --format svg and --out; the comparisons (a sweep over estimators,
+several folders, a batch of studies), --style paper, --size and --no-title;
+its exit codes and messages (not a folder, no result,
 a broken or binary CSV, a figures folder that cannot be made, a full stdout or
 stderr, python3 or matplotlib missing); then the gnuplot scripts' exit codes.
 Exits 77 (ctest SKIP_RETURN_CODE) when matplotlib is missing.
@@ -14,6 +17,7 @@ Exits 77 (ctest SKIP_RETURN_CODE) when matplotlib is missing.
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -25,11 +29,14 @@ except ImportError:
     print("SKIP: matplotlib is missing (apt install python3-matplotlib); ibvs plot cannot be tested")
     sys.exit(77)
 
-IBVS, SRC = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+IBVS = pathlib.Path(sys.argv[1])
+SRC = pathlib.Path(sys.argv[2]) if len(sys.argv) > 2 else pathlib.Path(__file__).resolve().parents[2]
 FAILURES = []
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 RUN_FIGURES = {"image_plane", "error", "velocity", "camera_path", "depth", "condition", "excitation"}
 STUDY_FIGURES = {"success_rate", "iterations", "depth_error"}
+COMPARE_FIGURES = {"compare_success_rate", "compare_iterations", "compare_depth_error"}
+MAYBE = {"compare_depth_settle"}  # drawn when some trial's depth error settled below 5 %
 
 
 def check(ok, what):
@@ -51,20 +58,45 @@ def must(*args):
     return r
 
 
-def check_figures(label, figdir, names, fmt, printed):
-    """figdir holds exactly names.fmt, each a real file of that format, and ibvs plot printed them."""
-    files = sorted(p.name for p in figdir.iterdir()) if figdir.is_dir() else []
-    check(files == sorted(f"{n}.{fmt}" for n in names), f"{label}: figures {files} are {sorted(names)} .{fmt}")
-    for n in names:
+def png_drawn(path):
+    """Whether a PNG decodes to an image with something drawn: not one colour, and more than a
+    few pixels away from the background (axes alone are about 1 %)."""
+    import matplotlib.image
+    import numpy as np
+    img = matplotlib.image.imread(str(path))[..., :3]
+    flat = img.reshape(-1, 3)
+    inked = np.any(np.abs(flat - flat[0]) > 0.05, axis=1).mean()
+    return len(np.unique(flat[:: max(1, len(flat) // 20000)], axis=0)) > 1 and inked > 0.015, img.shape
+
+
+def check_figures(label, figdir, names, fmt, printed, maybe=()):
+    """figdir holds exactly names.fmt (and any of maybe.fmt), each a real, non-empty figure of
+    that format, and ibvs plot printed them."""
+    files = sorted(p.name for p in figdir.iterdir() if p.is_file()) if figdir.is_dir() else []
+    extra = {f for f in files if f.rsplit(".", 1)[0] in maybe}
+    check(sorted(set(files) - extra) == sorted(f"{n}.{fmt}" for n in names),
+          f"{label}: figures {files} are {sorted(names)} .{fmt}" + (f" (and maybe {sorted(maybe)})" if maybe else ""))
+    for n in sorted(set(names) | {f.rsplit(".", 1)[0] for f in extra}):
         p = figdir / f"{n}.{fmt}"
         if not p.is_file():
             continue
-        head = p.read_bytes()[:400]
+        data = p.read_bytes()
         if fmt == "png":
-            check(head.startswith(PNG_MAGIC) and p.stat().st_size > 2000, f"{label}: {p.name} is a PNG of some size")
+            drawn = data.startswith(PNG_MAGIC) and png_drawn(p)[0]
+            check(drawn and p.stat().st_size > 2000, f"{label}: {p.name} is a PNG with something drawn")
         elif fmt == "svg":
-            check(b"<svg" in head and p.stat().st_size > 2000, f"{label}: {p.name} is an SVG")
+            check(b"<svg" in data[:400] and b"<path" in data and p.stat().st_size > 2000, f"{label}: {p.name} is an SVG")
+        elif fmt == "pdf":
+            pages = len(re.findall(rb"/Type\s*/Page\b", data))
+            check(data.startswith(b"%PDF") and pages >= 1 and p.stat().st_size > 3000,
+                  f"{label}: {p.name} is a PDF with a page ({pages})")
         check(str(p) in printed, f"{label}: {p.name} is in the printed list")
+
+
+def pdf_width_in(path):
+    """The width of a PDF's first page, inches (its MediaBox, in points)."""
+    m = re.search(rb"/MediaBox\s*\[\s*0\s+0\s+([0-9.]+)\s+([0-9.]+)", path.read_bytes())
+    return float(m.group(1)) / 72 if m else None
 
 
 def estimator_families(trace):
@@ -137,7 +169,7 @@ def run_tests(tmp):
     must("mc", mc_cfg, "--trials", 5, "--traces", "--out", mc_tr, "-q")
     r = ibvs("plot", mc_tr)
     check(r.returncode == 0, f"plot mc --traces: exit 0 ({r.returncode}: {r.stderr.strip()})")
-    check_figures("mc --traces", mc_tr / "figures", STUDY_FIGURES | {"traces_error"}, "png", r.stdout)
+    check_figures("mc --traces", mc_tr / "figures", STUDY_FIGURES | {"traces_error", "traces_band"}, "png", r.stdout)
 
     # An mc where no trial converges: the iterations histogram is there, empty with a note.
     mc_none = tmp / "mc-none-converged"
@@ -146,14 +178,18 @@ def run_tests(tmp):
     check(r.returncode == 0, f"plot mc without a converged trial: exit 0 ({r.returncode}: {r.stderr.strip()})")
     check_figures("mc without a converged trial", mc_none / "figures", STUDY_FIGURES, "png", r.stdout)
 
-    # A sweep of 2 axes (4 estimators x 3 rotation spreads), few trials per cell.
+    # A sweep of 2 axes (4 estimators x 3 rotation spreads), few trials per cell, with traces:
+    # lines against the numeric axis, box plots per estimator, the trace bands per cell.
     sweep = tmp / "sweep"
-    must("sweep", sweep_cfg, "--trials", 4, "--out", sweep, "-q")
+    must("sweep", sweep_cfg, "--trials", 4, "--traces", "--out", sweep, "-q")
     r = ibvs("plot", sweep)
     check(r.returncode == 0, f"plot sweep: exit 0 ({r.returncode}: {r.stderr.strip()})")
-    check_figures("sweep", sweep / "figures", STUDY_FIGURES, "png", r.stdout)
+    check_figures("sweep", sweep / "figures", STUDY_FIGURES | COMPARE_FIGURES | {"traces_band"}, "png", r.stdout,
+                  maybe=MAYBE)
     r = ibvs("plot", sweep, "--x", "estimator", "--out", tmp / "sweep-by-estimator")
     check(r.returncode == 0, f"plot sweep --x estimator (a categorical axis): exit 0 ({r.stderr.strip()})")
+    r = ibvs("plot", run, "--size", "4by3", "--out", tmp / "run-bad-size")
+    check(r.returncode == 2 and "--size" in r.stderr, f"plot --size 4by3: exit 2 naming --size ({r.returncode})")
     r = ibvs("plot", sweep, "--x", "no.such.axis", "--out", tmp / "sweep-bad-x")
     check(r.returncode == 2 and "no.such.axis" in r.stderr, f"plot sweep --x NOT-AN-AXIS: exit 2 naming it ({r.returncode})")
 
@@ -166,6 +202,33 @@ def run_tests(tmp):
     for s in subs:
         kind_names = STUDY_FIGURES if (batch / s / "trials.csv").exists() else RUN_FIGURES
         check_figures(f"batch/{s}", batch / "figures" / s, kind_names, "png", r.stdout)
+
+    # Several folders: runs overlaid, studies compared (one category per folder).
+    r = ibvs("plot", run, rec, "--out", tmp / "runs-overlaid")
+    check(r.returncode == 0, f"plot RUN RUN: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("plot RUN RUN", tmp / "runs-overlaid", {"error", "depth_error"}, "png", r.stdout)
+    # ... here in paper style: PDF, one column wide.
+    r = ibvs("plot", mc, mc_tr, "--style", "paper", "--out", tmp / "mcs-compared")
+    check(r.returncode == 0, f"plot MC MC --style paper: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("plot MC MC --style paper", tmp / "mcs-compared", COMPARE_FIGURES | {"traces_band"}, "pdf", r.stdout,
+                  maybe=MAYBE)
+    w = pdf_width_in(tmp / "mcs-compared" / "compare_success_rate.pdf")
+    check(w is not None and abs(w - 3.5) < 0.01, f"--style paper: figures 3.5 in wide ({w})")
+    # --size and --no-title in the default style.
+    r = ibvs("plot", mc_none, "--size", "4x3", "--no-title", "--out", tmp / "mc-sized")
+    shape = png_drawn(tmp / "mc-sized" / "iterations.png")[1] if r.returncode == 0 else None
+    check(r.returncode == 0 and shape is not None and shape[:2] == (450, 600),
+          f"plot --size 4x3 --no-title: 4 x 3 in at 150 dpi ({r.returncode}: {shape}, {r.stderr.strip()})")
+    # A batch of two studies: each member's figures, then their comparison beside them.
+    studies = tmp / "batch-of-studies"
+    for name, src in (("a", mc), ("b", mc_tr)):
+        shutil.copytree(src, studies / name, ignore=shutil.ignore_patterns("figures"))
+    r = ibvs("plot", studies, "--format", "svg")
+    check(r.returncode == 0, f"plot on a batch of two mc: exit 0 ({r.returncode}: {r.stderr.strip()})")
+    check_figures("batch of two mc", studies / "figures", COMPARE_FIGURES | {"traces_band"}, "svg", r.stdout,
+                  maybe=MAYBE)
+    check_figures("batch of two mc, member b", studies / "figures" / "b", STUDY_FIGURES | {"traces_error", "traces_band"},
+                  "svg", r.stdout)
 
     # Exit codes: 2 when nothing can be drawn, 1 when a figure failed.
     r = ibvs("plot", tmp / "no-such-folder")
@@ -194,6 +257,7 @@ def run_tests(tmp):
     check(r.returncode == 2 and "python3-matplotlib" in r.stderr, f"no matplotlib: exit 2 naming python3-matplotlib ({r.returncode}: {r.stderr.strip()})")
 
     check_geometry(tmp, tutorial)
+    check_helpers()
     check_gnuplot(tmp, mc, sweep)
 
 
@@ -291,6 +355,23 @@ def check_geometry(tmp, tutorial):
     got_v = np.array([last(f"v_{i}") for i in range(4)])
     check(np.allclose(u, got_u, atol=0.01) and np.allclose(v, got_v, atol=0.01),
           f"the desired pixels from the config are where the converged run ended ({u}, {v} vs {got_u}, {got_v})")
+
+
+def check_helpers():
+    """Axis labels with units, the NIS band, the labels of several folders (check_geometry imported the script)."""
+    import ibvs_plot as p
+    check(p.key_label("monte_carlo.initial_rotation_sigma_deg").endswith("(deg)")
+          and p.key_label("noise.pixel_sigma").endswith("(px)") and p.key_label("control.dt").endswith("(s)"),
+          "sweep keys are labelled with their units")
+    check(p.key_label("monte_carlo.desired_translation_sigma") == "desired translation σ (m)",
+          f"a key without a label of its own gets the unit from the schema ({p.key_label('monte_carlo.desired_translation_sigma')})")
+    lo, hi = p.chi2_band(2)
+    check(abs(lo - 0.0506) < 1e-4 and abs(hi - 7.3778) < 1e-4, f"the 95 % chi-square band of 2 dof ({lo}, {hi})")
+    lo4, hi4 = p.chi2_band(4)  # exact: 0.4844, 11.143
+    check(abs(lo4 - 0.4844) < 0.01 and abs(hi4 - 11.143) < 0.05, f"the 95 % chi-square band of 4 dof ({lo4}, {hi4})")
+    check(p.unique_labels(["r/gpf/run", "r/ekf/run"]) == ["gpf/run", "ekf/run"], "several folders named run are told apart")
+    check(p.spans_decades([50, 200, 1000]) and not p.spans_decades([0, 0.5, 1]) and not p.spans_decades([10, 25, 40]),
+          "a log axis where the values span a decade")
 
 
 def check_gnuplot(tmp, mc, sweep):
