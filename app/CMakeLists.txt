@@ -36,3 +36,4 @@ target_link_libraries(ibvs PRIVATE ibvs_mpi ibvs_lib CLI11::CLI11 ibvs_options)
 set_target_properties(ibvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # `ibvs plot` finds share/plot/ibvs_plot.py here first (a build tree), then beside the installed binary.
 target_compile_definitions(ibvs PRIVATE IBVS_SOURCE_SHARE_DIR="${PROJECT_SOURCE_DIR}/share")
+add_subdirectory(python)  # import ibvs (docs/python.md): on when pybind11 and Python 3 are found

@@ -81,3 +81,11 @@ add_test(NAME plot.figures_of_every_kind
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot.figures_of_every_kind PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "OMP_NUM_THREADS=2"
                      TIMEOUT 600)
+# `import ibvs` gives the CLI's numbers: traces, mc and sweep rows, column by
+# column and exactly (tests/python/check_module.py). Only when the module is built.
+if(TARGET _ibvs)
+  add_test(NAME python.module_matches_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_module.py $<TARGET_FILE:ibvs>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python.module_matches_cli PROPERTIES ENVIRONMENT "PYTHONPATH=${IBVS_PYTHON_DIR};OMP_NUM_THREADS=2")
+endif()

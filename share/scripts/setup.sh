@@ -11,7 +11,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(build-essential cmake pkg-config libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev
           catch2 libpcg-cpp-dev nettle-dev libbenchmark-dev python3 python3-jsonschema python3-matplotlib
-          gnuplot-nox clang libclang-rt-14-dev libomp-dev tmux openmpi-bin libopenmpi-dev)
+          gnuplot-nox clang libclang-rt-14-dev libomp-dev tmux openmpi-bin libopenmpi-dev pybind11-dev python3-dev python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

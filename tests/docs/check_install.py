@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """`cmake --install` gives a working tool: the binary, its man page, the
 shipped configs, the plot scripts and the schema, and the installed binary
-runs a shipped config from there.
+runs a shipped config from there (so does the Python module, when built).
 
   check_install.py BUILD_DIR
 """
@@ -26,5 +26,15 @@ with tempfile.TemporaryDirectory() as tmp:
     if r.returncode != 0 or not (out / "trace.csv").exists():
         print(f"the installed ibvs run failed ({r.returncode}): {r.stdout}{r.stderr}")
         missing.append("run")
+    # The Python module, when the build has it: under lib/python3.X/dist-packages, importable from there.
+    if "IBVS_BUILD_PYTHON:BOOL=ON" in (pathlib.Path(build) / "CMakeCache.txt").read_text():
+        want.append("ibvs")
+        pkg = sorted(prefix.glob("lib/python3*/dist-packages/ibvs/_ibvs*.so"))
+        r = subprocess.run([sys.executable, "-c", "import ibvs, sys; print(ibvs.run(sys.argv[1]).status)",
+                            str(prefix / "share/ibvs/configs/visp-tutorial.json")], capture_output=True, text=True,
+                           cwd=tmp, env={"PYTHONPATH": str(pkg[0].parent.parent) if pkg else ""})
+        if not pkg or r.returncode != 0 or r.stdout.strip() != "converged":
+            print(f"the installed Python module is missing or failed: {pkg} {r.stdout}{r.stderr}")
+            missing.append("python")
     print(f"{len(want)} installed files checked, {len(missing)} problem(s)")
     sys.exit(1 if missing else 0)
