@@ -89,3 +89,11 @@ if(TARGET _ibvs)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(python.module_matches_cli PROPERTIES ENVIRONMENT "PYTHONPATH=${IBVS_PYTHON_DIR};OMP_NUM_THREADS=2")
 endif()
+
+# share/scripts/robustness_study.py (docs/robustness.md) runs its three studies
+# and prints one row per estimator of each (3 trials per cell here).
+add_test(NAME scripts.robustness_study_runs
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/robustness_study.py $<TARGET_FILE:ibvs>
+                 --trials 3 --figure ${CMAKE_CURRENT_BINARY_DIR}/robustness-smoke.png)
+set_tests_properties(scripts.robustness_study_runs PROPERTIES
+  PASS_REGULAR_EXPRESSION "measurement_delay.*\\| `lsq` \\|.*noise.quantization_px.*\\| `observer` \\|.*wrote ")
