@@ -153,7 +153,8 @@ void Trial::measure_pose() {
   }
 }
 
-bool Trial::measure() {
+template <bool Lens>
+[[gnu::always_inline]] inline bool Trial::project_points() {
   auto& w = ws_;
   // Local copies of the camera and the pose, and raw pointers: the stores into
   // the workspace cannot alias them, so nothing is reloaded per point.
@@ -164,7 +165,6 @@ bool Trial::measure() {
   double *Xc = w.X_c.data(), *z = w.z.data(), *s_true = w.s_true.data(), *uvm = w.uv.data();
   // One projection per point serves the visibility test, s_true and the pixels
   // (the same divisions visible() and project() would each do again).
-  const bool lens = cam.kud != 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Vec3 X = cMo.act(Eigen::Map<const Vec3>(P + 3 * i));
     Eigen::Map<Vec3>(Xc + 3 * i) = X;
@@ -173,7 +173,7 @@ bool Trial::measure() {
       return false;
     }
     const Vec2 s_i(X.x() / X.z(), X.y() / X.z());
-    const Vec2 uv = lens ? cam.to_pixel_distorted(s_i) : cam.to_pixel(s_i);
+    const Vec2 uv = Lens ? cam.to_pixel_distorted(s_i) : cam.to_pixel(s_i);
     if (!cam.in_image(uv)) {
       fail(Status::feature_lost, fmt::format("point {} left the image at iteration {}", i, k_));
       return false;
@@ -182,6 +182,16 @@ bool Trial::measure() {
     Eigen::Map<Vec2>(s_true + 2 * i) = s_i;
     Eigen::Map<Vec2>(uvm + 2 * i) = uv;
   }
+  return true;
+}
+
+bool Trial::measure() {
+  auto& w = ws_;
+  // A separate loop for a distorting lens, so the pinhole's stays as it was.
+  if (!(cfg_.camera.kud != 0 ? project_points<true>() : project_points<false>())) return false;
+  const Pinhole cam = cfg_.camera;
+  const Eigen::Index n = w.n;
+  double *s_true = w.s_true.data(), *uvm = w.uv.data();
 
   // Fixed order of draws: per point, pixel noise (u, v), then the outlier test.
   // The noise normals are the ziggurat's: one 64-bit draw each, a quarter of

@@ -142,6 +142,10 @@ class Trial {
 
  private:
   bool measure();
+  /// X_c, z, s_true and the pixels of every point at cMo_ (through the lens when Lens);
+  /// false, the trial failed, when one is behind the camera or outside the image.
+  template <bool Lens>
+  bool project_points();
   /// measure()'s end for a family other than Cartesian points: s and the pixel errors.
   [[gnu::noinline]] bool measure_features();
   /// measure()'s end when the believed camera undistorts (kdu): s read through its model.
