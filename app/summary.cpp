@@ -86,6 +86,7 @@ RunSummary make_run_summary(const Config& cfg, const TrialResult& r, const LastR
   s.estimator = cfg.estimator_type;
   s.features = std::string(cfg.features->family());
   s.clamped = last.clamped(), s.estimates = last.estimates();
+  s.occluded = cfg.occlusion.enabled();
   s.result = r;
   s.dt = cfg.control.dt;
   s.wall_seconds = wall_seconds;
@@ -134,6 +135,9 @@ std::string format_run_summary(const RunSummary& s, bool color) {
     auto points = [&](const std::vector<std::size_t>& which) { return format_points(s.depth_error_pct, which); };
     t.field("depth error", fmt::format("mean {:.3g} %, max {:.3g} % (estimator {})", r.depth_error_pct_mean,
                                        r.depth_error_pct_max, s.estimator));
+    if (s.occluded)
+      t.field("occlusion", fmt::format("{} point-frames hidden, {} rows blind (fewer than 3 points seen: held still)",
+                                       r.hidden_point_frames, r.blind_rows));
     if (s.clamped > 0)
       t.field("warning", fmt::format("{} of {} depth estimates sat at the estimator's clamp (min_depth, max_depth): "
                                      "its prior_depth or gains are outside its basin (docs/observer.md)",
@@ -207,7 +211,7 @@ json run_record(const Config& cfg, const RunSummary& s, const RunOrigin& origin,
   const TrialResult& r = s.result;
   json files = json::object();
   for (const auto& [what, path] : s.files) files[what] = path.lexically_relative(dir).string();
-  return {{"kind", "run"},
+  json rec = {{"kind", "run"},
           {"name", s.name},
           {"status", to_string(r.status)},
           {"reason", r.reason},
@@ -235,6 +239,9 @@ json run_record(const Config& cfg, const RunSummary& s, const RunOrigin& origin,
           {"wall_time_s", s.wall_seconds},
           {"files", files},
           {"resolved_config", cfg.resolved}};
+  if (cfg.occlusion.enabled())
+    rec["occlusion"] = {{"hidden_point_frames", r.hidden_point_frames}, {"blind_rows", r.blind_rows}};
+  return rec;
 }
 
 RunSummary run_summary_from_record(const json& j, const std::filesystem::path& dir) {
@@ -250,6 +257,11 @@ RunSummary run_summary_from_record(const json& j, const std::filesystem::path& d
     s.features = j.value("features", std::string("points"));
     s.clamped = j.value("estimates_at_clamp", 0LL);
     TrialResult& r = s.result;
+    if (const auto o = j.find("occlusion"); o != j.end() && o->is_object()) {
+      s.occluded = true;
+      r.hidden_point_frames = o->value("hidden_point_frames", 0LL);
+      r.blind_rows = o->value("blind_rows", 0);
+    }
     r.status = status_of(at("status").get<std::string>());
     r.reason = at("reason").get<std::string>();
     r.iterations = at("iterations").get<int>();

@@ -73,6 +73,7 @@ struct RunSummary {
   std::vector<double> depth_error_pct;  // per point at the last row: 100 |zhat - z| / z
   std::vector<double> z, zhat;          // per point at the last row
   long long clamped = 0, estimates = 0;  // estimates at the estimator's depth clamp, of all (point x row)
+  bool occluded = false;                 // /occlusion was on: the summary reports its counters
   std::vector<std::pair<std::string, std::filesystem::path>> files;  // ("trace", path), ...
 };
 

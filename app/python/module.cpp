@@ -186,7 +186,8 @@ void run_released(const std::function<void(const std::atomic<bool>&)>& work) {
 /// exactly, and the columns are the CSV's whatever they come to be.
 class TraceRecorder final : public TraceSink {
  public:
-  explicit TraceRecorder(const Workspace& ws) : columns_(io::trace_columns(ws.n, *ws.estimator, ws.features)) {}
+  explicit TraceRecorder(const Workspace& ws)
+      : columns_(io::trace_columns(ws.n, *ws.estimator, ws.features, !ws.seen.empty())) {}
 
   void row(const Trial& t) override {
     io::format_trace_row(t, row_);
@@ -554,7 +555,7 @@ PYBIND11_MODULE(_ibvs, m) {
   m.def("study", &run_study, py::arg("config"), py::arg("sweep"), py::arg("threads"), py::arg("allow_large"));
   m.def("trace_columns", [](const ConfigPtr& c) {
     const Workspace ws(*c);
-    return io::trace_columns(ws.n, *ws.estimator, ws.features);
+    return io::trace_columns(ws.n, *ws.estimator, ws.features, !ws.seen.empty());
   }, py::arg("config"));
   m.def("trials_columns", &experiment::trials_columns, py::arg("with_cell") = false);
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The measurement behind docs/robustness.md: for each factor of an imperfect
 camera (configs/studies/*.json: a drawn calibration error, a measurement
-delay, a quantized detector) and each estimator, the success rate (status
+delay, points hidden for stretches, a quantized detector) and each estimator, the success rate (status
 converged) of 100 Monte Carlo trials per value with its 95 % Wilson interval,
 and the largest value at which the servo still succeeds in 95 % of trials
 (every smaller value too). Prints one Markdown table per factor and draws
@@ -27,6 +27,7 @@ UNITS = {
     "monte_carlo.calibration_focal_sigma": "focal-length error sigma (relative)",
     "control.measurement_delay": "measurement delay (frames of 40 ms)",
     "noise.quantization_px": "detector pitch (px), on 0.5 px noise",
+    "occlusion.loss_probability": "per-frame loss probability of a point (regained with 0.25)",
 }
 
 

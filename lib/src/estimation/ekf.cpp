@@ -48,7 +48,7 @@ class Ekf final : public DepthEstimator {
       } else {
         predict(p_.common.param, f.cMc_prev, dt_, q_[0], q_[1], g);
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);
-        update(g, s, nis_[i]);
+        if (f.is_seen(i)) update(g, s, nis_[i]);  // a hidden point: the prediction alone
       }
       zhat[i] = depth(p_.common.param, g.mean);
       zstd[i] = depth_sigma(p_.common.param, g);

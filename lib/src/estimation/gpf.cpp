@@ -88,19 +88,20 @@ class Gpf final : public DepthEstimator {
         predict(p_.common.param, f.cMc_prev, dt_, q_[0], q_[1], g);
         if (!in_front(p_.common.param, g.mean)) {
           // The motion carried the belief's mean behind the camera while the point is seen: the belief
-          // (a prior never corrected, crossed by a large motion) is void. Start it again from the prior.
-          g = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_);
+          // (a prior never corrected, crossed by a large motion) is void. Start it again from the prior
+          // (a hidden point waits for its next image).
+          if (f.is_seen(i)) g = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_);
           continue;
         }
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);
-        update(g, f.s.segment<2>(2 * i), rng, ess_[i], stages_[i]);
+        if (f.is_seen(i)) update(g, f.s.segment<2>(2 * i), rng, ess_[i], stages_[i]);  // hidden: predicted only
       }
       if (p_.sequential) {
         // Paper 4.1: point k starts at iteration k from the first point's estimate;
         // until then the waiting points ride on it too.
         const double Z0 = depth(p_.common.param, belief_[0].mean);
         for (Eigen::Index i = 1; i < n; ++i) {
-          if (active_[ui(i)]) continue;
+          if (active_[ui(i)] || !f.is_seen(i)) continue;
           belief_[ui(i)] = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_, Z0);
           if (i <= f.k) active_[ui(i)] = 1;
         }

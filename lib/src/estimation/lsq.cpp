@@ -48,7 +48,10 @@ class Lsq final : public DepthEstimator {
         info_(s.n_points),
         z_last_(s.n_points),
         flow_(s.n_points),
-        used_(s.n_points) {}
+        used_(s.n_points),
+        s_carry_(2 * s.n_points),
+        z_carry_(s.n_points),
+        seen_prev_(s.n_points) {}
 
   void reset() override { started_ = false; }
 
@@ -57,6 +60,7 @@ class Lsq final : public DepthEstimator {
     if (!started_ || f.k == 0) {
       start(zhat);
       s_prev_ = f.s;
+      s_carry_ = f.s, z_carry_ = zhat, seen_prev_.setOnes();
       started_ = true;
       return;
     }
@@ -65,6 +69,7 @@ class Lsq final : public DepthEstimator {
     else
       robust(f, zhat);
     s_prev_ = f.s;
+    if (f.seen) carry_hidden(f, zhat);
   }
 
   std::span<const std::string_view> extra_columns() const override {
@@ -115,6 +120,25 @@ class Lsq final : public DepthEstimator {
     z_last_ = zhat;
   }
 
+  /// /occlusion: a point without a flow (hidden now or at the previous frame)
+  /// keeps its depth carried through the commanded motion, and a hidden one its
+  /// feature too, X = Z_prev cMc_prev (x_prev, y_prev, 1), so that the flow
+  /// resumes from where it should be when it is seen again.
+  void carry_hidden(const Frame& f, VecX& zhat) {
+    for (Eigen::Index i = 0; i < state_.size(); ++i) {
+      const bool now = f.is_seen(i), before = seen_prev_[i] != 0;
+      seen_prev_[i] = now;
+      if (now && before) continue;
+      const Vec3 X = f.cMc_prev.act(z_carry_[i] * Vec3(s_carry_[2 * i], s_carry_[2 * i + 1], 1));
+      const double z = std::clamp(X.z(), p_.z_min, p_.z_max);
+      zhat[i] = z, z_last_[i] = z;
+      state_[i] = p_.variant == Variant::mvtb ? z : 1 / z;
+      flow_[i] = kNaN, used_[i] = 0;
+      if (!now) s_prev_.segment<2>(2 * i) = X.head<2>() / X.z();
+    }
+    s_carry_ = s_prev_, z_carry_ = zhat;
+  }
+
   /// Exact two views: X = Z_p R^T (x_p, y_p, 1) - T in the current frame, with
   /// R^T, -T the rotation and translation of cMc_prev. With q the derotated
   /// previous feature, (x - q) Z = a, a = (q_x T_z - T_x, q_y T_z - T_y), so
@@ -162,6 +186,8 @@ class Lsq final : public DepthEstimator {
   VecX info_;                   // robust: weight of the past frames in rho (0: only the prior)
   VecX z_last_;                 // mvtb: the depths of the previous frame
   VecX flow_, used_;
+  VecX s_carry_, z_carry_;  // /occlusion: the previous frame's features (carried where hidden) and depths
+  VecX seen_prev_;          // /occlusion: 1 where the point was seen at the previous frame
   bool started_ = false;
 };
 

@@ -139,6 +139,10 @@ class Observer final : public DepthEstimator {
         observer::clamp(e, p_.z_min, p_.z_max);
         excitation_[i] = 0;
         tau_[i] = 0;
+      } else if (!f.is_seen(i)) {  // hidden: the state carried by the known motion, no correction
+        observer::predict(p_.projection, f.cMc_prev, e);
+        observer::clamp(e, p_.z_min, p_.z_max);
+        excitation_[i] = 0;
       } else {
         observer::step(p_.projection, p_.gains, f.cMc_prev, f.v_prev, dt_, xi, p_.z_min, p_.z_max, e);
         excitation_[i] = observer::excitation(p_.projection, xi, f.v_prev);

@@ -4,7 +4,8 @@
 
 namespace ibvs::io {
 
-std::vector<std::string> trace_columns(Eigen::Index n, const DepthEstimator& est, const FeatureSet& features) {
+std::vector<std::string> trace_columns(Eigen::Index n, const DepthEstimator& est, const FeatureSet& features,
+                                       bool seen) {
   std::vector<std::string> c = {"iteration", "time", "error_norm", "error_norm_px", "vx", "vy", "vz", "wx",
                                 "wy",        "wz",   "tx",         "ty",            "tz", "tux", "tuy", "tuz"};
   for (Eigen::Index i = 0; i < n; ++i)
@@ -16,6 +17,8 @@ std::vector<std::string> trace_columns(Eigen::Index n, const DepthEstimator& est
     for (Eigen::Index i = 0; i < n; ++i) c.push_back(fmt::format("{}_{}", x, i));
   if (!features.cartesian_points())
     for (Eigen::Index j = 0; j < features.rows(n); ++j) c.push_back(features.column(j));
+  if (seen)  // /occlusion: 1 where the point is seen in the frame the controller uses
+    for (Eigen::Index i = 0; i < n; ++i) c.push_back(fmt::format("seen_{}", i));
   c.emplace_back("cond_L");  // cond_2 of L_hat; last, so the estimator's columns keep their places
   return c;
 }
@@ -34,11 +37,13 @@ void format_trace_row(const Trial& t, CsvRow& row) {
   for (Eigen::Index j = 0; j < w.extras.rows(); ++j)
     for (Eigen::Index i = 0; i < w.n; ++i) row << w.extras(j, i);
   for (Eigen::Index j = 0; j < w.f.size(); ++j) row << w.f[j];
+  for (const unsigned char s : w.seen) row << int{s};
   row << t.interaction_condition();
 }
 
 TraceCsvWriter::TraceCsvWriter(AtomicFile& out, const Workspace& ws) : out_(out) {
-  for (const auto& name : trace_columns(ws.n, *ws.estimator, ws.features)) row_ << std::string_view(name);
+  for (const auto& name : trace_columns(ws.n, *ws.estimator, ws.features, !ws.seen.empty()))
+    row_ << std::string_view(name);
   out_.write(row_.end());
 }
 

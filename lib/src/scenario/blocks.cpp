@@ -39,6 +39,8 @@ const Fields<Config>& top_fields() {
       F::other("noise", Kind::object, "{}", "Measurement and actuation noise (see /noise)."),
       F::other("calibration_error", Kind::object, "null",
                "Errors of the camera the controller and the estimators believe (see /calibration_error)."),
+      F::other("occlusion", Kind::object, "null",
+               "Points hidden for stretches: a per-frame chance of losing and of regaining each, or an image region that hides them (see /occlusion; Cartesian points only)."),
       F::other("hand_eye_error", Kind::object, "null",
                "A pose cMc': the frame the twist moves (c) seen from the one the controller commands (c'); translation and one rotation key, as a pose (see /initial_pose)."),
       F::integer("seed", &Config::seed, "1", "Seed of every random draw; trial k uses the stream (seed, k).", within(0, 4.6e18)),
@@ -152,6 +154,20 @@ const Fields<ActiveEstimation>& active_estimation_fields() {
   return f;
 }
 
+const Fields<Occlusion>& occlusion_fields() {
+  using F = Fields<Occlusion>;
+  static const F f{
+      F::number("loss_probability", &Occlusion::loss_probability, "0",
+                "Probability that a seen point is hidden at the next frame (per point and frame).", within(0, 1)),
+      F::number("regain_probability", &Occlusion::regain_probability, "0.25",
+                "Probability that a hidden point is seen again at the next frame; 1 / this is the mean length of a gap, frames.",
+                within_open(0, 1, true, false)),
+      F::other("region", Kind::vec4, "null",
+               "[u_min, v_min, u_max, v_max] px: points whose pixel falls inside are hidden (an occluder fixed in the image)."),
+  };
+  return f;
+}
+
 const Fields<CalibrationError>& calibration_error_fields() {
   using F = Fields<CalibrationError>;
   using E = CalibrationError;
@@ -192,6 +208,7 @@ std::span<const Block> core_blocks() {
        active_estimation_fields().table()},
       {"/noise", "Noise", noise_fields().table()},
       {"/calibration_error", "The camera the controller and the estimators believe", calibration_error_fields().table()},
+      {"/occlusion", "Points hidden for stretches", occlusion_fields().table()},
       {"/monte_carlo", "Monte Carlo perturbations, drawn per trial", experiment::monte_carlo_keys()},
       {"/points (grid)", "Point generator: planar grid", experiment::grid_keys()},
       {"/points (cloud)", "Point generator: random cloud in a box", experiment::cloud_keys()},

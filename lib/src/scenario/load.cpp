@@ -184,6 +184,10 @@ void check_visible(const Config& c, const SE3& cMo, const std::string& path, Dia
     } else if (!c.camera.in_image(uv)) {
       d.error(path, fmt::format("point {} projects to ({:.1f}, {:.1f}) px, outside the {}x{} image", i,
                                 uv.x(), uv.y(), c.camera.width, c.camera.height));
+    } else if (path == "/initial_pose" && c.occlusion.in_region(uv)) {
+      d.error(path, fmt::format("point {} projects to ({:.1f}, {:.1f}) px, inside /occlusion/region: the first "
+                                "image must show every point (the estimators start from it)",
+                                i, uv.x(), uv.y()));
     }
   }
 }
@@ -342,6 +346,22 @@ Config parse(const json& j, const std::string& file) {
   if (const json* hj = top.raw("hand_eye_error"); hj && !hj->is_null()) {
     c.hand_eye = read_pose(hj, "/hand_eye_error", d);
     c.hand_eye_error = true;
+  }
+  if (const json* oj = top.raw("occlusion"); oj && !oj->is_null()) {
+    ObjectReader r(oj, "/occlusion", occlusion_fields().table(), d);
+    occlusion_fields().read(r, c.occlusion);
+    if (r.has("region") && !r.raw("region")->is_null()) {
+      const Vec4 g = r.vec4("region");
+      if (!(g[0] < g[2] && g[1] < g[3]))
+        d.error("/occlusion/region", fmt::format("expected [u_min, v_min, u_max, v_max] with u_min < u_max and "
+                                                 "v_min < v_max, found [{}, {}, {}, {}]", g[0], g[1], g[2], g[3]));
+      c.occlusion.region = g, c.occlusion.has_region = true;
+    }
+    r.check_unknown();
+    if (c.occlusion.enabled() && !c.features->cartesian_points())
+      d.error("/occlusion", fmt::format("expected features \"points\" with occlusion (a hidden point of another "
+                                        "family would leave its feature undefined), found \"{}\"",
+                                        c.features->family()));
   }
   c.monte_carlo = experiment::read_monte_carlo(top.raw("monte_carlo"), d);
   {  // a drawn range starts at the fixed value: a maximum below it is a typo, not a range

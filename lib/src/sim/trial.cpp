@@ -14,6 +14,12 @@
 
 namespace ibvs {
 
+namespace {
+/// The loss chain of /occlusion draws from (seed ^ this, trial): a generator of its own,
+/// so the pixel noise of a trial is the same whatever the loss rate (common random numbers).
+constexpr std::uint64_t kOcclusionSalt = 0x6f63636c7573696fULL;  // "occlusio"
+}  // namespace
+
 std::string_view to_string(Status s) {
   switch (s) {
     case Status::running: return "running";
@@ -46,12 +52,27 @@ Workspace::Workspace(const Config& c)
     in_flight.resize(static_cast<std::size_t>(d) + 1);
     for (PastFrame& slot : in_flight) slot = {VecX(2 * n), VecX(2 * n), VecX(n), VecX(m)};
   }
+  if (c.occlusion.enabled()) {
+    seen.assign(static_cast<std::size_t>(n), 1);
+    lost.assign(static_cast<std::size_t>(n), 0);
+    for (PastFrame& slot : in_flight) slot.seen.assign(static_cast<std::size_t>(n), 1);
+  }
   if (const int d = std::max(c.control.command_delay, c.monte_carlo.command_delay_max); d > 0)
     commands.assign(static_cast<std::size_t>(d) + 1, Twist::Zero());
 }
 
 Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
-    : cfg_(c), ws_(ws), setup_(setup), rng_(c.seed, setup.trial), cMo_(setup.cMo) {
+    : cfg_(c),
+      ws_(ws),
+      setup_(setup),
+      rng_(c.seed, setup.trial),
+      cMo_(setup.cMo),
+      occlusion_rng_(c.seed ^ kOcclusionSalt, setup.trial) {
+  occluding_ = c.occlusion.enabled();
+  if (occluding_) {  // the workspace serves trial after trial: every point seen at the start
+    std::fill(ws_.seen.begin(), ws_.seen.end(), 1);
+    std::fill(ws_.lost.begin(), ws_.lost.end(), 0);
+  }
   // The desired image: features and depths at cdMo, and L* built from them once.
   for (Eigen::Index i = 0; i < ws_.n; ++i) ws_.X_c.col(i) = setup.cdMo.act(setup.points.col(i));
   project(ws_.X_c, ws_.s_star, ws_.z_star);
@@ -99,6 +120,62 @@ bool Trial::measure_features() {
   e_true_px_ = std::sqrt(true2);
   if (w.features.reads_pose()) measure_pose();
   return true;
+}
+
+void Trial::hide_points() {
+  auto& w = ws_;
+  const Occlusion& o = cfg_.occlusion;
+  const Pinhole& bel = setup_.believed;
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  hidden_now_ = 0;
+  for (Eigen::Index i = 0; i < w.n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    // Frame 0 shows every point (the estimators start from it); the chain
+    // draws one uniform per point and frame from then on, whatever its state.
+    if (k_ > 0 && o.loss_probability > 0) {
+      const double u = occlusion_rng_.uniform();
+      w.lost[ui] = w.lost[ui] ? u >= o.regain_probability : u < o.loss_probability;
+    }
+    const bool hidden = k_ > 0 && (w.lost[ui] || o.in_region(w.uv.segment<2>(2 * i)));
+    w.seen[ui] = !hidden;
+    if (hidden) {
+      w.uv.segment<2>(2 * i).setConstant(nan);
+      w.s.segment<2>(2 * i).setConstant(nan);
+      w.e.segment<2>(2 * i).setZero();
+      ++hidden_now_;
+    }
+  }
+  hidden_point_frames_ += hidden_now_;
+  if (hidden_now_ == 0) return;
+  e_norm_ = w.e.norm();  // of the seen points
+  double px2 = 0;
+  for (Eigen::Index i = 0; i < w.n; ++i) {
+    const double eu = bel.fx * w.e[2 * i], ev = bel.fy * w.e[2 * i + 1];
+    px2 += eu * eu + ev * ev;
+  }
+  e_norm_px_ = std::sqrt(px2);
+}
+
+const MatX6* Trial::solve_seen(Vec6& Le) {
+  auto& w = ws_;
+  switch (cfg_.control.interaction) {
+    case Interaction::current: stack_interaction(w.s, w.zhat, w.L); break;
+    case Interaction::desired: w.L = w.L_star; break;
+    case Interaction::mean:
+      stack_interaction(w.s, w.zhat, w.L);
+      w.L = 0.5 * (w.L + w.L_star);
+      break;
+  }
+  L_pending_ = false;
+  for (Eigen::Index i = 0; i < w.n; ++i)
+    if (!w.seen[static_cast<std::size_t>(i)]) w.L.middleRows<2>(2 * i).setZero();
+  if (w.n - hidden_now_ < 3) {  // rank < 6: no twist is determined by what is seen
+    Le.setZero();
+    ++blind_rows_;
+  } else {
+    w.pinv.solve(w.L, w.e, Le);
+  }
+  return &w.L;
 }
 
 bool Trial::read_undistorted() {
@@ -265,11 +342,13 @@ bool Trial::delay_measurement() {
   now.s = w.s, now.s_true = w.s_true, now.z = w.z, now.e = w.e;
   now.e_norm = e_norm_, now.e_norm_px = e_norm_px_, now.e_true_px = e_true_px_;
   now.cdMc = w.cdMc, now.cMc_prev = cMc_prev_, now.v_prev = v_prev_;
+  if (occluding_) now.seen = w.seen, now.hidden = hidden_now_;
   if (k_ < d) return false;
   const Workspace::PastFrame& seen = w.in_flight[static_cast<std::size_t>(k_ - d) % slots];
   w.s = seen.s, w.s_true = seen.s_true, w.z = seen.z, w.e = seen.e;
   e_norm_ = seen.e_norm, e_norm_px_ = seen.e_norm_px, e_true_px_ = seen.e_true_px;
   w.cdMc = seen.cdMc, cMc_prev_ = seen.cMc_prev, v_prev_ = seen.v_prev;
+  if (occluding_) w.seen = seen.seen, hidden_now_ = seen.hidden;
   return true;
 }
 
@@ -314,11 +393,12 @@ Status Trial::wait_row(TraceSink* sink) {
 Status Trial::step(TraceSink* sink) {
   if (status_ != Status::running) return status_;
   if (!measure()) return status_;
+  if (occluding_) hide_points();
   auto& w = ws_;
   const int delay = setup_.measurement_delay;
   if (delay > 0 && !delay_measurement()) return wait_row(sink);
 
-  const Frame frame{k_ - delay, w.s, w.z, w.z_star, cMc_prev_, v_prev_};
+  const Frame frame{k_ - delay, w.s, w.z, w.z_star, cMc_prev_, v_prev_, occluding_ ? w.seen.data() : nullptr};
   w.estimator->estimate(frame, rng_, w.zhat, w.zstd);
   if (w.extras.rows() > 0) w.estimator->extra_values(w.extras);
   // Finite and positive: 0 < z <= DBL_MAX (NaN fails both).
@@ -340,6 +420,8 @@ Status Trial::step(TraceSink* sink) {
   Vec6 Le;
   if (!w.cartesian)
     L_hat = solve_features(Le);
+  else if (occluding_)
+    L_hat = solve_seen(Le);
   else switch (cfg_.control.interaction) {
     case Interaction::current:  // w.L itself is formed only if asked for (interaction_used())
       L_hat = &w.L;
@@ -363,6 +445,7 @@ Status Trial::step(TraceSink* sink) {
     gain_ = control_law(cfg_.control, Le, v_);
     null_norm_ = 0;
   }
+  if (occluding_ && w.n - hidden_now_ < 3) v_ = Twist::Zero(), null_norm_ = 0;  // blind: hold still
   bool finite = true;  // not allFinite(): its unrolled compare chain cost 80 instructions here
   for (int j = 0; j < 6; ++j) finite &= std::isfinite(v_[j]);
   if (!finite) {
@@ -374,7 +457,7 @@ Status Trial::step(TraceSink* sink) {
   last_ = {e_norm_, e_norm_px_, e_true_px_, update_depth_errors()};
   if (sink) sink->row(*this);
 
-  if (e_norm_ < cfg_.tolerance) {
+  if (e_norm_ < cfg_.tolerance && hidden_now_ == 0) {  // a hidden point's error is unknown
     status_ = Status::converged;
   } else if (e_norm_ > cfg_.divergence_factor * std::max(e0_, cfg_.tolerance)) {
     fail(Status::diverged, fmt::format("||e|| = {:.4g} grew past {} times its start", e_norm_, cfg_.divergence_factor));
@@ -420,7 +503,8 @@ double Trial::large_projection(const MatX6& L_hat, const Vec6& Le) {
   saturate(v_, p.max_translation_velocity, p.max_rotation_velocity);
 
   Twist z = Twist::Zero();
-  if (p.active.enabled && sw > 0 && w.estimator->uncertainty(w.zhat, w.zstd, w.unc)) {
+  // The active term needs every point's ray: off while one is hidden.
+  if (p.active.enabled && sw > 0 && hidden_now_ == 0 && w.estimator->uncertainty(w.zhat, w.zstd, w.unc)) {
     const double fade = active_fade(w.unc.maxCoeff(), p.active.uncertainty_goal);
     z = sw * active_velocity(p.active, w.s, w.unc, fade, norm_projector(task), v_, active_dir_);
   }
@@ -446,7 +530,14 @@ double Trial::interaction_condition() const {
   return L_used_ ? condition_number(interaction_used()) : std::numeric_limits<double>::quiet_NaN();
 }
 
-double Trial::excitation() const { return ibvs::excitation(ws_.s, v_); }
+double Trial::excitation() const {
+  if (hidden_now_ == 0) return ibvs::excitation(ws_.s, v_);
+  VecX seen(2 * (ws_.n - hidden_now_));  // traces only: the seen points' rows
+  Eigen::Index j = 0;
+  for (Eigen::Index i = 0; i < ws_.n; ++i)
+    if (ws_.seen[static_cast<std::size_t>(i)]) seen.segment<2>(j) = ws_.s.segment<2>(2 * i), j += 2;
+  return j > 0 ? ibvs::excitation(seen, v_) : std::numeric_limits<double>::quiet_NaN();
+}
 
 std::pair<double, double> Trial::update_depth_errors() {
   // Two points per Array2d (each lane the scalar formula), summed in point order.
@@ -490,6 +581,8 @@ TrialResult Trial::result() const {
   r.final_error_norm_px = last_.error_norm_px;
   r.final_true_error_norm_px = last_.true_error_norm_px;
   std::tie(r.depth_error_pct_mean, r.depth_error_pct_max) = last_.depth_error_pct;
+  r.hidden_point_frames = hidden_point_frames_;
+  r.blind_rows = blind_rows_;
   return r;
 }
 

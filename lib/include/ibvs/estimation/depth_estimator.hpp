@@ -32,6 +32,11 @@ struct Frame {
   const VecX& z_star;   // depths at the desired pose
   const SE3& cMc_prev;  // commanded motion: previous camera frame in this one (identity at k = 0)
   const Twist& v_prev;  // commanded twist held over the last dt (zero at k = 0)
+  /// Null: every point is seen. Else seen[i] == 0 for a point hidden in this
+  /// frame (/occlusion; never at k = 0): s holds NaN there, and the estimator
+  /// carries that point's estimate through the frame with the motion alone.
+  const unsigned char* seen = nullptr;
+  bool is_seen(Eigen::Index i) const { return !seen || seen[i]; }
 };
 
 class DepthEstimator {

@@ -11,9 +11,10 @@
 
 namespace ibvs::io {
 
-/// Header names for a trace of this config, estimator and feature family.
+/// Header names for a trace of this config, estimator and feature family; seen_i
+/// columns when `seen` (a workspace with /occlusion: !ws.seen.empty()).
 std::vector<std::string> trace_columns(Eigen::Index n_points, const DepthEstimator& est,
-                                       const FeatureSet& features = *cartesian_points());
+                                       const FeatureSet& features = *cartesian_points(), bool seen = false);
 /// Formats one row (without allocating once the buffer has grown).
 void format_trace_row(const Trial& t, CsvRow& row);
 

@@ -21,6 +21,7 @@ const Fields<LargeProjection>& large_projection_fields();
 const Fields<ActiveEstimation>& active_estimation_fields();
 const Fields<NoiseParams>& noise_fields();
 const Fields<CalibrationError>& calibration_error_fields();
+const Fields<Occlusion>& occlusion_fields();
 
 /// Every block, in the order `ibvs keys` prints them.
 std::span<const Block> core_blocks();

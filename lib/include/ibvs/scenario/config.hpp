@@ -35,6 +35,21 @@ struct CalibrationError {
   }
 };
 
+/// /occlusion: points hidden for stretches. Each frame a seen point is lost
+/// with loss_probability and a hidden one comes back with regain_probability
+/// (a two-state Markov chain per point, from a stream of its own); a point
+/// whose pixel lies in the region [u_min, v_min, u_max, v_max] is hidden too.
+struct Occlusion {
+  double loss_probability = 0;
+  double regain_probability = 0.25;
+  bool has_region = false;
+  Eigen::Vector4d region = Eigen::Vector4d::Zero();
+  bool enabled() const { return loss_probability > 0 || has_region; }
+  bool in_region(const Vec2& uv) const {
+    return has_region && uv.x() >= region[0] && uv.x() <= region[2] && uv.y() >= region[1] && uv.y() <= region[3];
+  }
+};
+
 struct Config {
   std::string file;  // where it was read from, for messages
   std::string name;
@@ -54,6 +69,7 @@ struct Config {
   double tolerance = 1e-5;
   double divergence_factor = 100;
   NoiseParams noise;
+  Occlusion occlusion;
   std::uint64_t seed = 1;
   std::string estimator_type;
   EstimatorFactory make_estimator;

@@ -57,12 +57,16 @@ struct Workspace {
   /// slot per frame in flight (the largest delay of the config + 1, none without).
   struct PastFrame {
     VecX s, s_true, z, e;
+    std::vector<unsigned char> seen;
+    int hidden = 0;
     double e_norm = 0, e_norm_px = 0, e_true_px = 0;
     SE3 cdMc, cMc_prev;
     Twist v_prev = Twist::Zero();
   };
   std::vector<PastFrame> in_flight;
   std::vector<Twist> commands;  // the twists not yet executed (the largest command delay + 1 slots)
+  std::vector<unsigned char> seen;  // per point, 0 while /occlusion hides it (empty without occlusion)
+  std::vector<unsigned char> lost;  // per point, the loss chain's state (hidden by it when 1)
   VecX zhat, zstd;   // estimator output
   VecX depth_err;    // 100 |zhat - z| / z per point, of the last row emitted
   VecX unc;          // estimator's relative uncertainties (active estimation)
@@ -150,6 +154,12 @@ class Trial {
   [[gnu::noinline]] bool measure_features();
   /// measure()'s end when the believed camera undistorts (kdu): s read through its model.
   [[gnu::noinline]] bool read_undistorted();
+  /// /occlusion: which points this frame hides (the loss chain, the region); their
+  /// pixels and s become NaN, their rows of e zero, and ||e|| that of the seen ones.
+  [[gnu::noinline]] void hide_points();
+  /// L_hat and Le = pinv(L_hat) e with the hidden points' rows zero (the least
+  /// squares of the seen points alone); with fewer than 3 seen, Le = 0: the camera holds still.
+  [[gnu::noinline]] const MatX6* solve_seen(Vec6& Le);
   /// The family's s, e = s - s* and ||e||, L_hat by control.interaction, and Le = pinv(L_hat) e.
   [[gnu::noinline]] const MatX6* solve_features(Vec6& Le);
   /// The measured pose cdMc (pose-based families): the simulation's, times the configured noise.
@@ -186,6 +196,11 @@ class Trial {
   Twist active_dir_ = Twist::Zero();  // keeps the active direction's sign across iterations
   bool miscalibrated_ = false;        // the controller reads pixels otherwise than the true pinhole
   bool undistorting_ = false;         // ... through a distortion model (believed kdu)
+  bool occluding_ = false;            // /occlusion is on
+  Rng occlusion_rng_;                 // the loss chain's own stream: the noise is that of a run without it
+  int hidden_now_ = 0;                // points hidden in the frame the controller uses
+  long long hidden_point_frames_ = 0;  // (point, row) pairs hidden so far
+  int blind_rows_ = 0;                // rows with fewer than 3 points seen: the camera held still
   bool command_errors_ = false;       // a command delay or a hand-eye error: the robot does not execute v_ as is
   RowSummary last_;
   Status status_ = Status::running;
@@ -201,6 +216,8 @@ struct TrialResult {
   double final_true_error_norm_px = 0;  // without pixel noise
   double depth_error_pct_mean = 0, depth_error_pct_max = 0;
   double path_length = 0;  // camera translation travelled, m
+  long long hidden_point_frames = 0;  // /occlusion: (point, row) pairs hidden
+  int blind_rows = 0;                 // /occlusion: rows with fewer than 3 points seen (camera held still)
 };
 
 /// Runs a trial to the end (or until *stop becomes true).

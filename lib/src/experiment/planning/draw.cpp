@@ -37,6 +37,10 @@ bool possible_start(const Config& c, const Points3& P, const SE3& cMo, double ma
                                   margin > 0 ? fmt::format(" less a {} px margin", margin) : "");
       return false;
     }
+    if (c.occlusion.in_region(uv)) {  // the first image must show every point
+      if (why) *why = fmt::format("point {} at ({:.1f}, {:.1f}) px, inside /occlusion/region", i, uv.x(), uv.y());
+      return false;
+    }
   }
   return true;
 }
