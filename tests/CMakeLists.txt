@@ -97,3 +97,10 @@ add_test(NAME scripts.robustness_study_runs
                  --trials 3 --figure ${CMAKE_CURRENT_BINARY_DIR}/robustness-smoke.png)
 set_tests_properties(scripts.robustness_study_runs PROPERTIES
   PASS_REGULAR_EXPRESSION "measurement_delay.*\\| `lsq` \\|.*noise.quantization_px.*\\| `observer` \\|.*wrote ")
+
+# Checks of files, docs and Python scripts: a sanitizer adds nothing to them, so
+# the asan presets leave them to the Release stage (CMakePresets.json).
+set_tests_properties(schema.shipped_configs_validate schema.keys_match_validation schema.generated_is_fresh
+                     docs.config_reference_is_fresh layers.include_graph_finds_cycles layers.no_include_cycles
+                     layers.no_include_cycles_in_experiment docs.named_paths_exist docs.man_page_matches_help
+                     docs.install_is_complete plot.figures_of_every_kind PROPERTIES LABELS script)

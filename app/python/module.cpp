@@ -328,7 +328,7 @@ py::dict run_one_trial(const ConfigPtr& base, long long trial, long long cell, b
 /// uint64, status and reason as str.
 class TrialsTable {
  public:
-  explicit TrialsTable(bool with_cell) : with_cell_(with_cell) {
+  explicit TrialsTable(experiment::Columns which) : which_(which) {
     const experiment::TrialRow r;
     visit(r, [&](std::string_view name, const auto& v, Column& c) { declare(c, name, v); });
   }
@@ -367,7 +367,7 @@ class TrialsTable {
   void visit(const experiment::TrialRow& r, F&& f) {
     std::size_t j = 0;
     experiment::for_each_field(r, [&](std::string_view name, const auto& v, experiment::Scope scope) {
-      if (scope == experiment::Scope::sweep && !with_cell_) return;
+      if (!which_.wanted(scope)) return;
       if (j == cols_.size()) cols_.push_back({std::string(name)});
       f(name, v, cols_[j++]);
     });
@@ -399,7 +399,7 @@ class TrialsTable {
     else c.i.push_back(static_cast<std::int64_t>(v));
   }
 
-  bool with_cell_;
+  experiment::Columns which_;
   std::vector<Column> cols_;
 };
 
@@ -433,7 +433,7 @@ py::dict run_study(const ConfigPtr& base, bool sweep, int threads, bool allow_la
     requested.push_back(cfgs[c]->monte_carlo.trials);
     jobs.add(static_cast<std::uint32_t>(c), 0, cfgs[c]->monte_carlo.trials);
   }
-  TrialsTable table(sweep);
+  TrialsTable table(experiment::Columns(sweep, experiment::any_occlusion(cfgs)));
   std::vector<experiment::CellStats> stats(cfgs.size());
   experiment::EngineResult er;
   double wall = 0;
@@ -557,5 +557,8 @@ PYBIND11_MODULE(_ibvs, m) {
     const Workspace ws(*c);
     return io::trace_columns(ws.n, *ws.estimator, ws.features, !ws.seen.empty());
   }, py::arg("config"));
-  m.def("trials_columns", &experiment::trials_columns, py::arg("with_cell") = false);
+  m.def(
+      "trials_columns",
+      [](bool with_cell, bool occlusion) { return experiment::trials_columns({with_cell, occlusion}); },
+      py::arg("with_cell") = false, py::arg("occlusion") = false);
 }

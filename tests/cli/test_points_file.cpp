@@ -2,6 +2,7 @@
 // binary: the same run as the points written inline, the forms a file may
 // take, errors that name the file and the line, and a study that resumes and
 // merges without the file (its points are in the resolved config).
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cluster_support.hpp"
@@ -96,4 +97,34 @@ TEST_CASE("points file: a study resumes and merges without the file", "[config][
   REQUIRE(r.status == 0);
   // The points inline and from a file are the same config: the same rows.
   CHECK(read_file(d / "m" / "trials.csv") == read_file(d / "ref" / "trials.csv"));
+}
+
+TEST_CASE("lines file: the lines of a file give the run of the inline lines, and errors name the file and the line",
+          "[config][points][lines]") {
+  TempDir d;
+  json c = json::parse(read_file(source_path("configs/features/lines-ekf.json")));
+  c.erase("$schema");
+  const json lines = c["features"]["lines"];
+  const std::string inline_cfg = d.write("inline.json", c.dump(2));
+  REQUIRE(run_ibvs("run " + q(inline_cfg) + " -q --out " + q(d / "inline")).status == 0);
+  // The same lines, one per row: X1 Y1 Z1 X2 Y2 Z2, with a header and a comment.
+  std::string text = "x1,y1,z1,x2,y2,z2\n# the square's four sides\n";
+  for (const json& l : lines)
+    text += fmt::format("{},{},{},{},{},{}\n", l[0][0].get<double>(), l[0][1].get<double>(), l[0][2].get<double>(),
+                        l[1][0].get<double>(), l[1][1].get<double>(), l[1][2].get<double>());
+  fs::create_directories(d / "cfg");
+  d.write("cfg/lines.csv", text);
+  c["features"]["lines"] = {{"file", "lines.csv"}};
+  const std::string file_cfg = d.write("cfg/file.json", c.dump(2));
+  REQUIRE(run_ibvs("run " + q(file_cfg) + " -q --out " + q(d / "file")).status == 0);
+  CHECK(read_file(d / "file" / "trace.csv") == read_file(d / "inline" / "trace.csv"));
+
+  d.write("cfg/lines.csv", "0,0,0,0.1,0,0\n0,0,0,0.1,0\n");
+  const RunResult r = run_ibvs("validate " + q(file_cfg));
+  CHECK(r.status == 2);
+  CHECK_THAT(r.out, Catch::Contains("/features/lines/file: ") && Catch::Contains("lines.csv: line 2: expected six finite numbers"));
+  d.write("cfg/lines.csv", "0,0,0,0,0,0\n");
+  const RunResult same = run_ibvs("validate " + q(file_cfg));
+  CHECK(same.status == 2);
+  CHECK_THAT(same.out, Catch::Contains("expected two different points"));
 }

@@ -73,6 +73,10 @@ def matches(node, typ, rng):
             return f"schema has no enum (table: {sorted(choices)})"
         if choices != set().union(*enums):
             return f"choices {sorted(set().union(*enums))} vs table {sorted(choices)}"
+    elif typ.startswith("a number, or an array"):  # per point: both forms, the range on each number
+        if not {"number", "array"} <= types:
+            return f"type {types} vs table {typ}"
+        node = next(a for a in alts if a.get("type") == "number")
     elif typ.startswith("an array"):
         if "array" not in types:
             return f"type {types} vs table {typ}"

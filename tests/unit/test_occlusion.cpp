@@ -14,6 +14,7 @@
 #include "ibvs/features/interaction.hpp"
 #include "ibvs/scenario/config.hpp"
 #include "ibvs/sim/trial.hpp"
+#include "support/cli.hpp"
 #include "support/scene.hpp"
 #include "support/trace_rows.hpp"
 
@@ -203,4 +204,80 @@ TEST_CASE("occlusion: a region hides the points inside it, and a start inside it
   j["occlusion"] = {{"loss_probability", 0.1}};
   j["features"] = {{"type", "polar"}};
   CHECK_THROWS_WITH(parse(j), Catch::Contains("/occlusion") && Catch::Contains("polar"));
+}
+
+TEST_CASE("occlusion: an mc's trials.csv ends with the counters, each trial's as its replay's run.json says",
+          "[occlusion][cli]") {
+  test::TempDir dir;
+  auto j = test::four_point_scene();
+  j["name"] = "occ";
+  j["occlusion"] = {{"loss_probability", 0.08}};
+  j["monte_carlo"] = {{"trials", 6}, {"initial_translation_sigma", 0.01}};
+  j["control"]["max_iterations"] = 300;
+  const std::string cfg = dir.write("occ.json", j.dump());
+  REQUIRE(test::run_ibvs("mc " + test::q(cfg) + " -q --out " + test::q(dir / "mc")).status == 0);
+  const auto t = test::parse_csv(test::read_file(dir / "mc" / "trials.csv"));
+  REQUIRE(t.size() == 7);
+  const std::size_t w = t[0].size();
+  REQUIRE(t[0][w - 2] == "hidden_point_frames");
+  REQUIRE(t[0][w - 1] == "blind_rows");
+  for (const int k : {2, 5}) {
+    const auto out = dir / ("run" + std::to_string(k));
+    REQUIRE(test::run_ibvs("run " + test::q(cfg) + " -q --trial " + std::to_string(k) + " --out " + test::q(out)).status == 0);
+    const auto rec = nlohmann::json::parse(test::read_file(out / "run.json"));
+    CHECK(t[k + 1][w - 2] == std::to_string(rec["occlusion"]["hidden_point_frames"].get<long long>()));
+    CHECK(t[k + 1][w - 1] == std::to_string(rec["occlusion"]["blind_rows"].get<int>()));
+    CHECK(rec["occlusion"]["hidden_point_frames"].get<long long>() > 0);
+  }
+  // Shards merged read the counters back (the reader checks each row reads back
+  // to its own text): the merged file is the unsharded one, byte for byte.
+  for (const char* k : {"0/2", "1/2"}) {
+    const auto s = test::run_ibvs("mc " + test::q(cfg) + " -q --shard " + k + " --out " +
+                                  test::q(dir / (std::string("s") + k[0])));
+    INFO(s.out);
+    REQUIRE(s.status == 0);
+  }
+  const auto m = test::run_ibvs("merge " + test::q(dir / "s0") + " " + test::q(dir / "s1") + " --out " + test::q(dir / "m"));
+  REQUIRE(m.status == 0);
+  CHECK(test::read_file(dir / "m" / "trials.csv") == test::read_file(dir / "mc" / "trials.csv"));
+
+  // Without occlusion the columns are not there.
+  j.erase("occlusion");
+  const std::string plain = dir.write("plain.json", j.dump());
+  REQUIRE(test::run_ibvs("mc " + test::q(plain) + " -q --out " + test::q(dir / "plain")).status == 0);
+  CHECK(test::read_file(dir / "plain" / "trials.csv").find("hidden_point_frames") == std::string::npos);
+}
+
+TEST_CASE("per-point priors: each filter starts each point at its own prior_depth, and the count is checked",
+          "[estimator][prior]") {
+  const std::vector<double> prior = {0.8, 1.1, 1.6, 2.3};
+  for (const char* type : {"ekf", "gpf", "observer", "lsq"}) {
+    INFO(type);
+    auto j = test::four_point_scene();
+    j["estimator"] = {{"type", type}, {"prior_depth", prior}};
+    const Config c = parse(j);
+    Workspace ws(c);
+    DepthEstimator& e = *ws.estimator;
+    e.reset();
+    Rng rng(1, 0);
+    VecX s(8), z(4), zs(4), zhat(4), zstd(4);
+    s << 0.1, -0.05, 0.02, 0.08, -0.1, 0.03, 0.05, 0.05;
+    z.setConstant(1.2), zs.setConstant(0.9);
+    const SE3 cMc;
+    const Twist v = Twist::Zero();
+    e.estimate(Frame{0, s, z, zs, cMc, v}, rng, zhat, zstd);
+    for (Eigen::Index i = 0; i < 4; ++i) CHECK(zhat[i] == Approx(prior[static_cast<std::size_t>(i)]).epsilon(1e-12));
+
+    // An array of equal values is the number itself, to the byte.
+    auto same = test::four_point_scene();
+    same["estimator"] = {{"type", type}, {"prior_depth", 1.3}};
+    auto arr = same;
+    arr["estimator"]["prior_depth"] = {1.3, 1.3, 1.3, 1.3};
+    same["noise"] = arr["noise"] = {{"pixel_sigma", 0.3}};
+    CHECK(rows(parse(same)) == rows(parse(arr)));
+
+    j["estimator"]["prior_depth"] = {1.0, 2.0};
+    CHECK_THROWS_WITH(parse(j), Catch::Contains("/estimator/prior_depth") && Catch::Contains("4 points") &&
+                                    Catch::Contains("found 2"));
+  }
 }

@@ -222,6 +222,6 @@ def trace_columns(config):
     return _ibvs.trace_columns(load(config))
 
 
-def trials_columns(with_cell=False):
+def trials_columns(with_cell=False, occlusion=False):
     """trials.csv's columns (with_cell: a sweep's, with the cell column)."""
-    return _ibvs.trials_columns(with_cell)
+    return _ibvs.trials_columns(with_cell, occlusion)

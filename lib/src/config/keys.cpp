@@ -34,6 +34,8 @@ std::string describe_type(const KeySpec& k) {
     case Kind::vec3: return "an array of 3 numbers";
     case Kind::vec4: return "an array of 4 numbers";
     case Kind::pair: return "an array of 2 numbers";
+    case Kind::per_point: return "a number, or an array of numbers (one per point)";
+    case Kind::array_or_file: return "an array, or {\"file\": NAME}";
     case Kind::array: return "an array";
     case Kind::object: return "an object";
   }

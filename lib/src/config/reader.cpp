@@ -162,6 +162,29 @@ double ObjectReader::number(std::string_view key) {
   return d.is_number() ? d.get<double>() : 0.0;
 }
 
+PerPoint ObjectReader::per_point(std::string_view key) {
+  const KeySpec& k = spec(key, Kind::per_point);
+  json storage;
+  const json* v = value(k, storage);
+  PerPoint p;
+  const json d = k.default_json.empty() ? json(0.0) : json::parse(k.default_json);
+  p.value = d.is_number() ? d.get<double>() : 0.0;
+  if (!v) return p;
+  if (v->is_array() && !v->empty()) {
+    for (const json& x : *v) {
+      double y = 0;
+      if (!check_number(k, x, y)) return PerPoint{p.value, {}};
+      p.each.push_back(y);
+    }
+    p.value = p.each.front();
+    return p;
+  }
+  double x = 0;
+  if (v->is_array()) diag_.error(path_of(k.name), fmt::format("expected {}, found an empty array", describe_type(k)));
+  else if (check_number(k, *v, x)) p.value = x;
+  return p;
+}
+
 long long ObjectReader::integer(std::string_view key) {
   const KeySpec& k = spec(key, Kind::integer);
   json storage;

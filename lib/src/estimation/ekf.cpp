@@ -44,7 +44,7 @@ class Ekf final : public DepthEstimator {
       Gaussian3& g = belief_[static_cast<std::size_t>(i)];
       const Vec2 s = f.s.segment<2>(2 * i);
       if (!started_ || f.k == 0) {
-        g = prior_belief(p_.common, s, R_);  // paper eq. (9)
+        g = prior_belief(p_.common, i, s, R_);  // paper eq. (9)
       } else {
         predict(p_.common.param, f.cMc_prev, dt_, q_[0], q_[1], g);
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);

@@ -77,7 +77,7 @@ class Gpf final : public DepthEstimator {
       // First frame: back-project every point at the prior (eq. 9); the same
       // measurement must not be used again as an update.
       for (Eigen::Index i = 0; i < n; ++i) {
-        belief_[ui(i)] = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_);
+        belief_[ui(i)] = prior_belief(p_.common, i, f.s.segment<2>(2 * i), Sigma_s_);
         active_[ui(i)] = !p_.sequential || i == 0;
       }
       started_ = true;
@@ -90,7 +90,7 @@ class Gpf final : public DepthEstimator {
           // The motion carried the belief's mean behind the camera while the point is seen: the belief
           // (a prior never corrected, crossed by a large motion) is void. Start it again from the prior
           // (a hidden point waits for its next image).
-          if (f.is_seen(i)) g = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_);
+          if (f.is_seen(i)) g = prior_belief(p_.common, i, f.s.segment<2>(2 * i), Sigma_s_);
           continue;
         }
         keep_spd(p_.common.param, g.cov, Mat3::Identity() * 1e-6);
@@ -102,7 +102,7 @@ class Gpf final : public DepthEstimator {
         const double Z0 = depth(p_.common.param, belief_[0].mean);
         for (Eigen::Index i = 1; i < n; ++i) {
           if (active_[ui(i)] || !f.is_seen(i)) continue;
-          belief_[ui(i)] = prior_belief(p_.common, f.s.segment<2>(2 * i), Sigma_s_, Z0);
+          belief_[ui(i)] = prior_belief(p_.common, i, f.s.segment<2>(2 * i), Sigma_s_, Z0);
           if (i <= f.k) active_[ui(i)] = 1;
         }
       }

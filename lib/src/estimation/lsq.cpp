@@ -27,7 +27,7 @@ enum class Variant { robust, mvtb };
 
 struct LsqParams {
   Variant variant = Variant::robust;
-  double prior_depth = 1.0;      // m
+  config::PerPoint prior_depth{1.0, {}};  // m, for all points or one each
   double alpha = 0.99;           // smoothing factor (mvtb: blend in Z; robust: forgetting of past frames)
   double gate = 3.0;             // robust: minimum expected translational flow, in pixel sigmas
   double min_pixel_sigma = 0.2;  // px, floor of the noise the gate compares with
@@ -85,12 +85,12 @@ class Lsq final : public DepthEstimator {
   /// First frame: nothing to compare with. The toolbox uses the true depth
   /// there (and its smoothed state starts at 0); ibvs uses the prior.
   void start(VecX& zhat) {
-    zhat.setConstant(p_.prior_depth);
+    for (Eigen::Index i = 0; i < zhat.size(); ++i) zhat[i] = p_.prior_depth[i];
     z_last_ = zhat;
     if (p_.variant == Variant::mvtb)
       state_.setZero();
     else
-      state_.setConstant(1 / std::clamp(p_.prior_depth, p_.z_min, p_.z_max));
+      for (Eigen::Index i = 0; i < state_.size(); ++i) state_[i] = 1 / std::clamp(p_.prior_depth[i], p_.z_min, p_.z_max);
     info_.setZero();
     flow_.setConstant(kNaN);
     used_.setConstant(kNaN);
@@ -202,10 +202,10 @@ const config::Fields<LsqParams>& fields() {
                 "features, no guards); robust: exact two-view geometry, smoothing in 1/Z carried through the motion, gate "
                 "and clamp.",
                 {{"mvtb", Variant::mvtb}, {"robust", Variant::robust}}),
-      F::number("prior_depth", &P::prior_depth, "1",
-                "Depth of every point until its first informative frame, m (mvtb: at the first frame only, where the "
-                "toolbox uses the true depth).",
-                above(0)),
+      F::per_point("prior_depth", &P::prior_depth, "1",
+                   "Depth of the points until their first informative frame, m, one for all or one per point (mvtb: "
+                   "at the first frame only, where the toolbox uses the true depth).",
+                   above(0)),
       // Its default depends on the variant: read below.
       F::other("smoothing", config::Kind::number, "null",
                "Smoothing factor alpha in [0, 1) (default 0.8 for mvtb, 0.99 for robust). mvtb: theta <- alpha theta + "

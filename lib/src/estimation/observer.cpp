@@ -103,7 +103,7 @@ namespace {
 struct ObserverParams {
   observer::Projection projection = observer::Projection::planar;
   observer::Gains gains;
-  double prior_depth = 1.0;
+  config::PerPoint prior_depth{1.0, {}};  // m, for all points or one each
   double z_min = 0.01, z_max = 100;
 };
 
@@ -135,7 +135,7 @@ class Observer final : public DepthEstimator {
       const Vec3 xi = observer::feature(p_.projection, f.s.segment<2>(2 * i));
       if (!started_ || f.k == 0) {
         e.xi = xi;  // the prior: every point at depth prior_depth
-        e.chi = xi.z() / p_.prior_depth;
+        e.chi = xi.z() / p_.prior_depth[i];
         observer::clamp(e, p_.z_min, p_.z_max);
         excitation_[i] = 0;
         tau_[i] = 0;
@@ -184,7 +184,8 @@ const config::Fields<ObserverParams>& fields() {
                 "planar: xi = (x, y), chi = 1/Z (De Luca et al. 2008); spherical: xi = X/|X|, chi = 1/|X| (Spica et al. "
                 "2014).",
                 {{"planar", observer::Projection::planar}, {"spherical", observer::Projection::spherical}}),
-      F::number("prior_depth", &P::prior_depth, "1", "Initial depth of every point at the first frame, m.", above(0)),
+      F::per_point("prior_depth", &P::prior_depth, "1",
+                   "Initial depth of the points at the first frame, m: one for all, or one per point.", above(0)),
       F::number("alpha", config::via(&P::gains, &observer::Gains::alpha), "500",
                 "Gain alpha of the chi update (1/m^2): the error converges at the rate sqrt(alpha) |Omega|.", above(0)),
       F::choice("gain_rule", config::via(&P::gains, &observer::Gains::critical), "\"critical\"",

@@ -19,8 +19,10 @@ const config::Fields<FilterCommon>& common_fields() {
                 "State of each point: cartesian (X, Y, Z) as in the paper, or inverse_depth (x, y, 1/Z), in which the "
                 "pixel likelihood is Gaussian.",
                 {{"cartesian", Param::cartesian}, {"inverse_depth", Param::inverse_depth}}),
-      F::number("prior_depth", &C::prior_depth, "1", "Prior depth of every point at the first frame, m.", above(0)),
-      F::number("prior_depth_sigma", &C::prior_sigma, "0.3", "Standard deviation of the prior depth, m.", above(0)),
+      F::per_point("prior_depth", &C::prior_depth, "1",
+                   "Prior depth of the points at the first frame, m: one for all, or one per point.", above(0)),
+      F::per_point("prior_depth_sigma", &C::prior_sigma, "0.3",
+                   "Standard deviation of the prior depth, m: one for all, or one per point.", above(0)),
       // The pairs depend on each other and on the keys above: read by parse_common.
       F::other("prior_depth_range", Kind::pair, "null",
                "[min, max] m: a uniform prior depth instead of prior_depth +- prior_depth_sigma (moment-matched: in Z for "
@@ -109,8 +111,8 @@ Mat2 feature_cov(const Pinhole& cam, double sigma_px) {
   return S;
 }
 
-Gaussian3 prior_belief(const FilterCommon& c, const Vec2& s, const Mat2& Sigma_s, double Z0) {
-  double Z = c.prior_depth, sZ = c.prior_sigma;
+Gaussian3 prior_belief(const FilterCommon& c, Eigen::Index i, const Vec2& s, const Mat2& Sigma_s, double Z0) {
+  double Z = c.prior_depth[i], sZ = c.prior_sigma[i];
   if (c.has_range) {
     if (c.param == Param::cartesian) {
       Z = 0.5 * (c.range_lo + c.range_hi);

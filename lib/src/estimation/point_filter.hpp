@@ -16,8 +16,8 @@ namespace ibvs::point_model {
 
 struct FilterCommon {
   Param param = Param::inverse_depth;
-  double prior_depth = 1.0;    // m
-  double prior_sigma = 0.3;    // m
+  config::PerPoint prior_depth{1.0, {}};  // m, for all points or one each
+  config::PerPoint prior_sigma{0.3, {}};  // m
   bool has_range = false;      // prior_depth_range given: a uniform depth prior
   double range_lo = 0, range_hi = 0;
   bool has_process_noise = false;  // process_noise given: it wins over the setup's velocity noise
@@ -41,7 +41,7 @@ Vec2 process_sigma(const FilterCommon& c, const EstimatorSetup& setup);
 Mat2 feature_cov(const Pinhole& cam, double sigma_px);
 /// The prior belief of a point first seen at s (paper eq. 9), at the prior
 /// depth, or at depth Z0 when given (> 0: sequential initialization).
-Gaussian3 prior_belief(const FilterCommon& c, const Vec2& s, const Mat2& Sigma_s, double Z0 = 0);
+Gaussian3 prior_belief(const FilterCommon& c, Eigen::Index i, const Vec2& s, const Mat2& Sigma_s, double Z0 = 0);
 /// Limits of make_spd for the parametrization. Same result as make_spd with
 /// those limits, bit for bit; a Cholesky pre-check skips the eigen-solver when
 /// the covariance is safely positive definite (the common case).

@@ -13,6 +13,7 @@
 #include "ibvs/config/reader.hpp"
 #include "ibvs/geometry/rotation.hpp"
 #include "ibvs/config/json_text.hpp"
+#include "ibvs/config/number_file.hpp"
 #include "ibvs/features/registry.hpp"
 
 namespace ibvs::config {
@@ -49,64 +50,11 @@ SE3 read_pose(const json* j, const std::string& path, Diagnostics& d) {
 /// commas, semicolons or blanks; '#' starts a comment; a first line that is
 /// not numbers is a header. The file is relative to the config's folder.
 Points3 read_points_file(const json& j, const std::string& config_file, int min_points, Diagnostics& d) {
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (it.key() != "file")
-      d.error("/points/" + clip(it.key()), fmt::format("unknown key (expected only \"file\" beside it, or /points as an array "
-                                                        "or a generator)"));
-  const json& f = j.at("file");
-  if (!f.is_string() || f.get<std::string>().empty()) {
-    d.error("/points/file", fmt::format("expected the name of a file of points, found {}", show(f)));
-    return Points3(3, 0);
-  }
-  const std::filesystem::path given = f.get<std::string>();
-  const std::filesystem::path path =
-      given.is_absolute() ? given : std::filesystem::path(config_file).parent_path() / given;
-  const std::string shown = path.string();
+  const auto file = read_number_file(j, "/points", config_file, 3, "points", "three finite numbers X Y Z (metres)", d);
+  if (!file) return Points3(3, 0);  // unreadable (reported)
+  const std::string& shown = file->shown;
   std::vector<Vec3> pts;
-  std::string text;
-  try {
-    text = read_text_file(shown, "a file of points");
-  } catch (const ConfigError& e) {
-    for (const auto& item : e.items()) d.error("/points/file", fmt::format("{}: {}", shown, item.message));
-    return Points3(3, 0);
-  }
-  {
-    std::istringstream in(text);
-    std::string line;
-    bool first = true;
-    for (std::size_t n = 1; std::getline(in, line); ++n) {
-      if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-      for (char& ch : line)
-        if (ch == ',' || ch == ';' || ch == '\t' || ch == '\r') ch = ' ';
-      std::istringstream ss(line);
-      std::vector<std::string> words;
-      for (std::string w; ss >> w;) words.push_back(w);
-      if (words.empty()) continue;
-      double v[3] = {0, 0, 0};
-      bool numbers = words.size() == 3;
-      for (std::size_t i = 0; numbers && i < 3; ++i) {
-        const char* s = words[i].c_str();
-        char* end = nullptr;
-        v[i] = std::strtod(s, &end);
-        numbers = end && *end == '\0' && std::isfinite(v[i]);
-      }
-      if (!numbers) {
-        const bool header = first && std::none_of(words.begin(), words.end(), [](const std::string& w) {
-          char* end = nullptr;
-          (void)std::strtod(w.c_str(), &end);
-          return end && *end == '\0';
-        });
-        first = false;
-        if (header) continue;
-        d.error("/points/file", fmt::format("{}: line {}: expected three finite numbers X Y Z (metres), found '{}'", shown, n,
-                                            clip(line, 60)));
-        if (d.items().size() > 20) return Points3(3, 0);
-        continue;
-      }
-      first = false;
-      pts.emplace_back(v[0], v[1], v[2]);
-    }
-  }
+  for (const auto& r : file->rows) pts.emplace_back(r[0], r[1], r[2]);
   if (pts.size() < static_cast<std::size_t>(min_points))
     d.error("/points/file", fmt::format("{}: expected at least {} points, found {}", shown, min_points, pts.size()));
   Points3 P(3, static_cast<Eigen::Index>(pts.size()));
@@ -231,6 +179,7 @@ Config parse(const json& j, const std::string& file) {
   if (features) {
     ObjectReader r(top.raw("features"), "/features", features->keys(), d, {"type"});
     FeatureContext ctx;
+    ctx.config_file = file;
     if (!own_points) ctx.points = &c.points;
     FeatureParse fp = features->parse(r, ctx);
     r.check_unknown();
@@ -335,6 +284,13 @@ Config parse(const json& j, const std::string& file) {
       ObjectReader r(ej, "/estimator", info->keys(), d, {"type"});
       c.make_estimator = info->parse(r);
       r.check_unknown();
+      for (const config::KeySpec& k : info->keys()) {  // a per-point array has one value per point
+        const json* v = r.raw(k.name);
+        if (k.kind == config::Kind::per_point && v && v->is_array() && !v->empty() &&
+            v->size() != static_cast<std::size_t>(c.points.cols()))
+          d.error(r.path_of(k.name), fmt::format("expected one value per point ({} points), found {} values",
+                                                 c.points.cols(), v->size()));
+      }
     }
   }
   if (const json* cj = top.raw("calibration_error"); cj && !cj->is_null()) {

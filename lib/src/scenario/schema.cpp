@@ -33,6 +33,8 @@ ojson items_of_numbers(const KeySpec& k) {
   return n;
 }
 
+ojson closed_object();
+
 /// The schema of one key that is not a block of its own.
 ojson leaf(const KeySpec& k) {
   ojson n;
@@ -50,6 +52,16 @@ ojson leaf(const KeySpec& k) {
     case Kind::vec3: n = {{"$ref", "#/$defs/vec3"}}; break;
     case Kind::vec4: n = {{"type", "array"}, {"minItems", 4}, {"maxItems", 4}, {"items", {{"type", "number"}}}}; break;
     case Kind::pair: n = {{"type", "array"}, {"minItems", 2}, {"maxItems", 2}, {"items", items_of_numbers(k)}}; break;
+    case Kind::array_or_file: {
+      ojson file = closed_object();
+      file["required"] = {"file"};
+      file["properties"] = {{"file", {{"type", "string"}, {"minLength", 1}}}};
+      n = {{"anyOf", {{{"type", "array"}}, file}}};
+      break;
+    }
+    case Kind::per_point:
+      n = {{"anyOf", {items_of_numbers(k), {{"type", "array"}, {"minItems", 1}, {"items", items_of_numbers(k)}}}}};
+      break;
     case Kind::array: n = {{"type", "array"}}; break;
     case Kind::object: n = {{"type", "object"}}; break;
   }

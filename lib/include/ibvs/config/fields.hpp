@@ -74,6 +74,12 @@ class Fields {
               std::invoke(at, t) = r.number(k.name) * scale;
             }};
   }
+  /// A number for all points or an array of one per point (config::PerPoint).
+  template <class At>
+  static Field per_point(std::string name, At at, std::string def, std::string help, Range range = {}) {
+    return {spec(std::move(name), Kind::per_point, std::move(def), std::move(help), range),
+            [at](ObjectReader& r, const KeySpec& k, T& t) { std::invoke(at, t) = r.per_point(k.name); }};
+  }
   template <class At>
   static Field integer(std::string name, At at, std::string def, std::string help, Range range = {}) {
     return {spec(std::move(name), Kind::integer, std::move(def), std::move(help), range),

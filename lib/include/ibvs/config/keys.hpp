@@ -12,7 +12,15 @@
 namespace ibvs::config {
 
 /// pair: [a, b], two finite numbers, the range applying to each.
-enum class Kind { number, integer, boolean, string, vec3, vec4, pair, array, object };
+/// per_point: a number or an array of one per point; array_or_file: an array, or {"file": NAME} (config/number_file.hpp).
+enum class Kind { number, integer, boolean, string, vec3, vec4, pair, array, object, per_point, array_or_file };
+
+/// A number for every point, or one each (Kind::per_point: `2.0` or `[1.8, 2.1, 2.0, 1.9]`).
+struct PerPoint {
+  double value = 0;
+  std::vector<double> each;  // empty: every point takes `value`
+  double operator[](long i) const { return each.empty() ? value : each[static_cast<std::size_t>(i)]; }
+};
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 

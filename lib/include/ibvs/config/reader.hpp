@@ -43,6 +43,8 @@ class ObjectReader {
   std::string string(std::string_view key);
   Vec3 vec3(std::string_view key);
   Vec4 vec4(std::string_view key);
+  /// A number, or an array of numbers each in the key's range (their count is the caller's to check).
+  PerPoint per_point(std::string_view key);
   /// The value as given (nullptr when absent); its checks are the caller's.
   const json* raw(std::string_view key) const;
   bool has(std::string_view key) const { return raw(key) != nullptr; }

@@ -15,6 +15,7 @@ namespace ibvs {
 /// What a family's parse() reads besides its own block.
 struct FeatureContext {
   const Points3* points = nullptr;  // the config's /points (null when the family supplies its own)
+  std::string config_file;          // the config's path: files it names are relative to its folder
 };
 
 struct FeatureParse {

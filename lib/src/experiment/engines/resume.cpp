@@ -14,7 +14,8 @@ namespace ibvs::experiment {
 
 namespace fs = std::filesystem;
 
-TrialsReader::TrialsReader(fs::path path, bool sweep) : path_(std::move(path)), in_(path_), sweep_(sweep) {
+TrialsReader::TrialsReader(fs::path path, bool sweep)
+    : path_(std::move(path)), in_(path_), sweep_(sweep), cols_(sweep) {
   if (path_.filename() != "trials.csv") {
     journal_ = JournalReader::open(path_);
     if (!journal_)
@@ -24,8 +25,13 @@ TrialsReader::TrialsReader(fs::path path, bool sweep) : path_(std::move(path)), 
           path_.string(), journal_name(path_.filename().string())));
   }
   std::string head;
-  const std::string want = experiment::trials_header(sweep);
-  if (!record(head) || head + "\n" != want)
+  std::string want = experiment::trials_header(sweep);
+  const bool read = record(head);
+  // A study with /occlusion has its counters' columns too: the header says which
+  // (the config's hash, checked by the caller, says whether it is this study's).
+  if (read && head + "\n" != want && head + "\n" == experiment::trials_header({sweep, true}))
+    cols_.occlusion = true, want = experiment::trials_header(cols_);
+  if (!read || head + "\n" != want)
     throw io::OutputError(fmt::format("{}: line 1: expected the trials.csv header{} ({}...), found '{}'", path_.string(),
                                       sweep ? " of a sweep" : " of mc", want.substr(0, 20), head.substr(0, 60)));
   digest_.update(want);
@@ -73,11 +79,11 @@ bool TrialsReader::next(TrialRow& row) {
   }
   ++rows_;
   io::split_record(text_, fields_);
-  const std::size_t want = experiment::trials_columns(sweep_).size();
-  if (!experiment::parse_trial_row(fields_, sweep_, row))
+  const std::size_t want = experiment::trials_columns(cols_).size();
+  if (!experiment::parse_trial_row(fields_, cols_, row))
     throw io::OutputError(fmt::format("{}: line {}: not a trials.csv row ({} fields, expected {})", path_.string(), at,
                                       fields_.size(), want));
-  experiment::format_trial_row(row, check_, sweep_);
+  experiment::format_trial_row(row, check_, cols_);
   if (check_.text() != text_)
     throw io::OutputError(fmt::format("{}: line {}: the row does not read back to its own text (edited?): '{}'",
                                       path_.string(), at, text_.substr(0, 80)));

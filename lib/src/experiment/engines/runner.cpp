@@ -110,6 +110,8 @@ TrialRow run_one(const Config& c, TrialWorker& w, std::uint64_t k, TraceSink* tr
     row.iterations = r.iterations;
     row.rows = r.rows;
     row.path_length = r.path_length;
+    row.hidden_point_frames = r.hidden_point_frames;
+    row.blind_rows = r.blind_rows;
     if (r.rows > 0) {
       row.final_error_norm = r.final_error_norm;
       row.final_error_norm_px = r.final_error_norm_px;

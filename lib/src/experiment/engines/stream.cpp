@@ -21,7 +21,8 @@ fs::path stream_rows(const Engine& engine, std::span<const Config* const> cells,
   const ResultFolder& folder = *o.folder;
   std::optional<JournalWriter> journal;  // destroyed after the rows file: it goes when the rows go
   io::AtomicFile trials(folder.handle(), "trials.csv", true);  // the folder was claimed: nothing of an earlier run is there
-  const std::string header = experiment::trials_header(sweep);
+  const experiment::Columns cols(sweep, experiment::any_occlusion(cells));
+  const std::string header = experiment::trials_header(cols);
   trials.keep_on_failure(header.size());
   io::Sha256 digest;
   // Rows reach the file before the journal vouches for them: every 32 KiB of
@@ -65,7 +66,7 @@ fs::path stream_rows(const Engine& engine, std::span<const Config* const> cells,
   EngineResult er;
   try {
     er = engine(cells, jobs, eo, [&](std::size_t, const TrialRow& r) {
-      experiment::format_trial_row(r, row, sweep);
+      experiment::format_trial_row(r, row, cols);
       const std::string_view text = row.end();
       trials.write(text);
       digest.update(text);

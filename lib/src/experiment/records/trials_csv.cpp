@@ -1,5 +1,7 @@
 #include "ibvs/experiment/records/trials_csv.hpp"
 
+#include "ibvs/scenario/config.hpp"
+
 #include <charconv>
 #include <system_error>
 #include <type_traits>
@@ -13,7 +15,6 @@ using experiment::TrialRow;
 
 namespace {
 
-bool wanted(Scope s, bool with_cell) { return s == Scope::all || with_cell; }
 
 template <class T>
 bool parse_int(const std::string& s, T& v) {
@@ -67,38 +68,44 @@ void put(io::CsvRow& row, T v) {
 
 }  // namespace
 
-std::vector<std::string> trials_columns(bool with_cell) {
+std::vector<std::string> trials_columns(Columns cols) {
   std::vector<std::string> c;
   const TrialRow r;
   experiment::for_each_field(r, [&](std::string_view name, const auto&, Scope s) {
-    if (wanted(s, with_cell)) c.emplace_back(name);
+    if (cols.wanted(s)) c.emplace_back(name);
   });
   return c;
 }
 
-std::string trials_header(bool with_cell) {
+std::string trials_header(Columns cols) {
   io::CsvRow row;
-  for (const auto& name : trials_columns(with_cell)) row << std::string_view(name);
+  for (const auto& name : trials_columns(cols)) row << std::string_view(name);
   return row.end();
 }
 
-void format_trial_row(const TrialRow& r, io::CsvRow& row, bool with_cell) {
+void format_trial_row(const TrialRow& r, io::CsvRow& row, Columns cols) {
   row.clear();
   experiment::for_each_field(r, [&](std::string_view, const auto& v, Scope s) {
-    if (wanted(s, with_cell)) put(row, v);
+    if (cols.wanted(s)) put(row, v);
   });
 }
 
-bool parse_trial_row(const std::vector<std::string>& fields, bool with_cell, TrialRow& r) {
+bool parse_trial_row(const std::vector<std::string>& fields, Columns cols, TrialRow& r) {
   r = TrialRow{};
   std::size_t i = 0;
   bool ok = true;
   experiment::for_each_field(r, [&](std::string_view, auto&& v, Scope s) {
-    if (!wanted(s, with_cell)) return;
+    if (!cols.wanted(s)) return;
     ok = ok && i < fields.size() && parse_field(fields[i], v);
     ++i;
   });
   return ok && i == fields.size();
+}
+
+bool any_occlusion(std::span<const Config* const> cells) {
+  for (const Config* c : cells)
+    if (c->occlusion.enabled()) return true;
+  return false;
 }
 
 }  // namespace ibvs::experiment

@@ -13,6 +13,7 @@
 #include "ibvs/config/diagnostics.hpp"
 #include "ibvs/config/fields.hpp"
 #include "ibvs/features/line.hpp"
+#include "ibvs/config/number_file.hpp"
 #include "ibvs/features/registry.hpp"
 
 namespace ibvs::features {
@@ -49,18 +50,46 @@ class Lines final : public FeatureSet {
 
 config::KeyTable keys() {
   static const std::vector<config::KeySpec> k = {
-      {"lines", config::Kind::array, "",
+      {"lines", config::Kind::array_or_file, "",
        "The lines, each as two object-frame points [[X, Y, Z], [X, Y, Z]] in metres; their images are measured and "
-       "the image line drawn through them (the order of the two points sets ViSP's sign of rho, theta)."},
+       "the image line drawn through them (the order of the two points sets ViSP's sign of rho, theta). Or "
+       "{\"file\": \"lines.csv\"}: a file of X1 Y1 Z1 X2 Y2 Z2 lines (commas or blanks, # comments, a header line "
+       "allowed; relative to the config's folder)."},
   };
   return k;
 }
 
-FeatureParse parse(config::ObjectReader& r, const FeatureContext&) {
+/// {"file": NAME}: six numbers a line, the two points of one line.
+void read_lines_file(const nlohmann::json& j, const std::string& path, const FeatureContext& ctx,
+                     config::Diagnostics& d, FeatureParse& out) {
+  const auto file = config::read_number_file(j, path, ctx.config_file, 6, "lines",
+                                             "six finite numbers X1 Y1 Z1 X2 Y2 Z2 (metres: the line's two points)", d);
+  if (!file) return;
+  if (file->rows.empty()) {
+    d.error(path + "/file", fmt::format("{}: expected at least 1 line, found 0", file->shown));
+    return;
+  }
+  out.points.setZero(3, static_cast<Eigen::Index>(2 * file->rows.size()));
+  for (std::size_t l = 0; l < file->rows.size(); ++l) {
+    const auto& v = file->rows[l];
+    const auto c = static_cast<Eigen::Index>(2 * l);
+    out.points.col(c) = Vec3(v[0], v[1], v[2]);
+    out.points.col(c + 1) = Vec3(v[3], v[4], v[5]);
+    if (out.points.col(c) == out.points.col(c + 1))
+      d.error(path + "/file", fmt::format("{}: line {} of its lines: expected two different points: they make no line",
+                                          file->shown, l + 1));
+  }
+}
+
+FeatureParse parse(config::ObjectReader& r, const FeatureContext& ctx) {
   FeatureParse out{std::make_shared<Lines>()};
   const nlohmann::json* j = r.raw("lines");
   if (!j) {
     r.diag().error(r.path_of("lines"), "missing required key (expected an array of lines [[X, Y, Z], [X, Y, Z]])");
+    return out;
+  }
+  if (j->is_object() && j->contains("file")) {
+    read_lines_file(*j, r.path_of("lines"), ctx, r.diag(), out);
     return out;
   }
   if (!j->is_array() || j->empty()) {

@@ -53,6 +53,7 @@ class TrialsReader {
   std::uint64_t rows_ = 0, unvouched_ = 0;
   std::string part_;
   bool sweep_, partial_ = false;
+  experiment::Columns cols_;  // from the header: the cell column (sweep), the occlusion counters
   std::uint64_t line_ = 1, next_line_ = 1;  // the header is line 1
   std::string text_;
   std::vector<std::string> fields_;

@@ -40,10 +40,21 @@ struct TrialRow {
   double final_true_error_norm_px = nan;   // last row, without pixel noise
   int redraws = 0;
   std::string reason;
+  long long hidden_point_frames = 0;  // /occlusion: (point, row) pairs hidden
+  int blind_rows = 0;                 // /occlusion: rows with fewer than 3 points seen
 };
 
-/// Which studies write a column: all of them, or sweeps only (the cell index).
-enum class Scope { all, sweep };
+/// Which studies write a column: all of them, sweeps only (the cell index), or
+/// studies with /occlusion in some cell (its counters).
+enum class Scope { all, sweep, occlusion };
+
+/// The optional column groups of one trials.csv.
+struct Columns {
+  bool cell = false;       // a sweep: the cell index
+  bool occlusion = false;  // some cell hides points: hidden_point_frames, blind_rows
+  Columns(bool with_cell = false, bool with_occlusion = false) : cell(with_cell), occlusion(with_occlusion) {}
+  bool wanted(Scope s) const { return s == Scope::all || (s == Scope::sweep ? cell : occlusion); }
+};
 
 /// The iterations column: written only for a trial that produced a trace row,
 /// so it carries the row count with it (readers know only "some rows": 1).
@@ -81,6 +92,8 @@ void for_each_field(Row& r, V&& v) {
   v("redraws", r.redraws, all);
   v("reason", r.reason, all);
   v("cell", r.cell, Scope::sweep);
+  v("hidden_point_frames", r.hidden_point_frames, Scope::occlusion);
+  v("blind_rows", r.blind_rows, Scope::occlusion);
 }
 
 }  // namespace ibvs::experiment
