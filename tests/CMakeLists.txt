@@ -14,6 +14,14 @@ target_link_libraries(ibvs_catch_main PUBLIC Catch2::Catch2)
 add_executable(ibvs_tests ${IBVS_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/app/progress.cpp ${PROJECT_SOURCE_DIR}/app/common.cpp
                $<TARGET_OBJECTS:ibvs_catch_main>)
 target_link_libraries(ibvs_tests PRIVATE ibvs_lib Catch2::Catch2)
+# The test units at -O1 in an optimized build: they are checks, not the hot
+# loop (that is the library's, still at -O3), and -O3 would double their compile time.
+target_compile_options(ibvs_tests PRIVATE $<$<CONFIG:Release>:-O1>)
+# Under the sanitizers the checks are what the sanitizers watch, not a speed:
+# -O0 (the library stays at the preset's -O1).
+if(IBVS_SANITIZE)
+  target_compile_options(ibvs_tests PRIVATE -O0)
+endif()
 target_include_directories(ibvs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ibvs_tests PRIVATE
   IBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
