@@ -81,6 +81,15 @@ void BM_gpf(benchmark::State& state) {
   const long M = state.range(0);
   run(state, {{"type", "gpf"}, {"particles", M}, {"parametrization", "inverse_depth"}}, M);
 }
+// The paper's variant (iid draws and the process-noise floor they need, as the shipped
+// configs set them): the default's moment matching costs the difference.
+void BM_gpf_iid(benchmark::State& state) {
+  const long M = state.range(0);
+  run(state,
+      {{"type", "gpf"}, {"particles", M}, {"parametrization", "inverse_depth"}, {"sampling", "iid"},
+       {"min_process_noise", {0.0005, 0.025}}},
+      M);
+}
 void BM_gpf_cartesian(benchmark::State& state) {
   const long M = state.range(0);
   run(state, {{"type", "gpf"}, {"particles", M}, {"parametrization", "cartesian"}}, M);
@@ -97,6 +106,7 @@ void BM_observer_spherical(benchmark::State& state) { run(state, {{"type", "obse
 }  // namespace
 
 BENCHMARK(BM_gpf)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_gpf_iid)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_gpf_cartesian)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_gpf_robust)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ekf)->Unit(benchmark::kMicrosecond);

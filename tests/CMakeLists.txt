@@ -106,6 +106,14 @@ add_test(NAME scripts.robustness_study_runs
 set_tests_properties(scripts.robustness_study_runs PROPERTIES
   PASS_REGULAR_EXPRESSION "measurement_delay.*\\| `lsq` \\|.*noise.quantization_px.*\\| `observer` \\|.*wrote ")
 
+# share/scripts/consistency_study.py (docs/consistency.md): the default gpf and
+# ekf keep a mean NEES within [0.5, 2] on the shipped and the drawn scenes with a
+# prior 3x off both ways (20 trials per cell; seeded, so the same on any machine).
+add_test(NAME scripts.consistency_defaults_within_bound
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/consistency_study.py $<TARGET_FILE:ibvs>
+                 --trials 20 --variants gpf,ekf --check)
+set_tests_properties(scripts.consistency_defaults_within_bound PROPERTIES LABELS script)
+
 # Checks of files, docs and Python scripts: a sanitizer adds nothing to them, so
 # the asan presets leave them to the Release stage (CMakePresets.json).
 set_tests_properties(schema.shipped_configs_validate schema.keys_match_validation schema.generated_is_fresh

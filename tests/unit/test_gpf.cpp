@@ -155,7 +155,7 @@ TEST_CASE("gpf with default keys converges on the RVC scene from a prior 6 times
   }
 }
 
-TEST_CASE("process noise follows the simulation's velocity noise, floored, unless process_noise is given", "[gpf][ekf]") {
+TEST_CASE("process noise follows the simulation's velocity noise, floored when asked, unless process_noise is given", "[gpf][ekf]") {
   // Same draws, same frames: an estimator built with a setup velocity noise must give exactly the numbers of
   // one given that noise as process_noise (and, below the floor, of one given the floor).
   const auto deg = [](double a) { return a * std::numbers::pi / 180.0; };  // as the config reader converts
@@ -179,17 +179,23 @@ TEST_CASE("process noise follows the simulation's velocity noise, floored, unles
     const Run b = run(with({{"process_noise", {0.01, 0.5}}}), 0, 0);
     CHECK(a.zhat == b.zhat);
     CHECK(a.zstd == b.zstd);
-    // Below the floor (and none): the floor, default or given.
+    // No floor by default: the simulation's noise, also when it is zero or tiny.
     const Run c0 = run(e, 0, 0);
+    const Run d0 = run(with({{"process_noise", {0, 0}}}), 0.01, deg(0.5));
+    CHECK(c0.zstd == d0.zstd);
     const Run c1 = run(e, 1e-5, deg(1e-3));
+    const Run d1 = run(with({{"process_noise", {1e-5, 1e-3}}}), 0, 0);
+    CHECK(c1.zstd == d1.zstd);
+    // Below a given floor: the floor.
+    const Run f = run(with({{"min_process_noise", {0.0005, 0.025}}}), 1e-5, deg(1e-3));
     const Run d = run(with({{"process_noise", {0.0005, 0.025}}}), 0, 0);
-    CHECK(c0.zstd == d.zstd);
-    CHECK(c1.zstd == d.zstd);
+    CHECK(f.zstd == d.zstd);
+    CHECK_FALSE(f.zstd == c1.zstd);
     const Run c2 = run(with({{"min_process_noise", {0.004, 0.3}}}), 0.003, deg(0.2));
     const Run d2 = run(with({{"process_noise", {0.004, 0.3}}}), 0, 0);
     CHECK(c2.zstd == d2.zstd);
     // Per component: translation from the simulation, rotation from the floor.
-    const Run m = run(e, 0.01, 0);
+    const Run m = run(with({{"min_process_noise", {0.0005, 0.025}}}), 0.01, 0);
     const Run m2 = run(with({{"process_noise", {0.01, 0.025}}}), 0, 0);
     CHECK(m.zstd == m2.zstd);
     // Given explicitly, process_noise wins over the simulation's.
@@ -297,5 +303,48 @@ TEST_CASE("gpf sequential init starts point k at iteration k from point 0", "[gp
       CHECK(std::isnan(ws.extras(0, i)));
     }
     if (k > 0) CHECK(std::isfinite(ws.extras(0, 0)));
+  }
+}
+
+TEST_CASE("gpf matched draws: the reported sigma counts the Monte Carlo error of the update", "[gpf][consistency]") {
+  // One update with the camera still: the measurement informs (x, y) only, so the exact posterior of
+  // rho = 1/Z is its prior N(rho0, s^2). Over many independent draws of the particles:
+  //  - the estimate's spread is the Monte Carlo error of the weighted mean, (1/ESS - 1/M) s^2 for
+  //    matched draws (regression on the matched normals removes the linear part of the weights), 1/ESS s^2
+  //    for iid draws;
+  //  - with a truth rho* ~ N(rho0, s^2), E[(rho_hat - rho*)^2 / s_hat^2] = E[(s^2 + (rho_hat - rho0)^2) / s_hat^2]
+  //    is the one-step NEES: 1 for a consistent sigma. Without counting the error it would be about
+  //    1 + 4 (1/ESS - 1/M) (the mean's error, the same again lost by the covariance about that mean,
+  //    and the Jensen bias 2 (1/ESS - 1/M) of a noisy s_hat^2), 1.008 here.
+  const double Z0 = 1.3, sZ = 0.4, rho0 = 1 / Z0, s_rho = sZ / (Z0 * Z0);
+  const int seeds = 20000;
+  for (const char* sampling : {"matched", "iid"}) {
+    INFO(sampling);
+    const bool matched = std::string(sampling) == "matched";
+    const json e = {{"type", "gpf"}, {"sampling", sampling}, {"particles", 200}, {"prior_depth", Z0},
+                    {"prior_depth_sigma", sZ}};
+    auto est = make(e);  // assumed 0.5 px: the prior (x, y) spread equals the likelihood width, ESS ~ 0.7 M
+    double sq = 0, nees = 0, excess = 0, ess_sum = 0;
+    for (int k = 0; k < seeds; ++k) {
+      Rng rng(1000 + std::uint64_t(k), 0);
+      const OneStep r = one_step(*est, Vec3(0.05, -0.02, 1.6), SE3::identity(), rng);
+      REQUIRE(r.stages == 1);  // ESS above the target: one stage, the formulas' case
+      const double rho = 1 / r.zhat, s_hat = r.zstd / (r.zhat * r.zhat);  // first order, as zstd is
+      const double d = rho - rho0;
+      sq += d * d;
+      nees += (s_rho * s_rho + d * d) / (s_hat * s_hat);
+      excess += 1 / r.ess - 1.0 / 200;
+      ess_sum += r.ess;
+    }
+    const double var = sq / seeds / (s_rho * s_rho), mc = excess / seeds, ess = ess_sum / seeds;
+    CHECK(ess > 100);
+    CHECK(ess < 180);
+    if (matched) {
+      CHECK(var == Approx(mc).epsilon(0.2));
+      CHECK(nees / seeds == Approx(1).margin(0.003));  // 1.0015 measured; 1.008 if the error were not counted
+    } else {
+      CHECK(var == Approx(1 / ess).epsilon(0.2));
+      CHECK(nees / seeds > 1 + 1 / ess);  // the paper's eq. 12 is overconfident by more than its mean's error
+    }
   }
 }

@@ -98,6 +98,32 @@ TEST_CASE("gpf kernels: every supported path gives the bits of the generic one",
       }
 }
 
+TEST_CASE("gpf kernels: the normals' sums of every path have the generic bits and the sums' values", "[gpf][kernels]") {
+  for (long M : {1L, 2L, 3L, 4L, 5L, 6L, 7L, 9L, 31L, 200L, 203L, 1000L}) {
+    const auto n = normals(M, std::uint64_t(M) * 13 + 5);
+    double ref[9];
+    gk::table(gk::Isa::generic).normal_sums(n.data(), M, ref);
+    // Sequential long-double sums: the values, to round-off.
+    long double S[9] = {};
+    for (long j = 0; j < M; ++j) {
+      const long double a = n[std::size_t(j)], b = n[std::size_t(M + j)], c = n[std::size_t(2 * M + j)];
+      const long double t[9] = {a, b, c, a * a, b * b, c * c, a * b, a * c, b * c};
+      for (int i = 0; i < 9; ++i) S[i] += t[i];
+    }
+    for (int i = 0; i < 9; ++i) {
+      INFO("M " << M << " sum " << i);
+      CHECK(ref[i] == Approx(double(S[i])).epsilon(1e-12).margin(1e-12 * double(M)));
+    }
+    for (int k = 1; k < gk::kIsas; ++k) {
+      if (!gk::supported(gk::Isa(k))) continue;
+      INFO("path " << gk::name(gk::Isa(k)) << " M " << M);
+      double o[9];
+      gk::table(gk::Isa(k)).normal_sums(n.data(), M, o);
+      CHECK(std::memcmp(o, ref, sizeof o) == 0);
+    }
+  }
+}
+
 TEST_CASE("gpf kernels agree with a plain scalar reference", "[gpf][kernels]") {
   constexpr double inf = std::numeric_limits<double>::infinity();
   int behind = 0;

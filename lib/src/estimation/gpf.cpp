@@ -34,6 +34,7 @@ struct GpfParams {
   bool progressive = true;      // update: "progressive" (tempered stages) or "plain" (one stage, the paper's)
   double target_ess = 0.5;      // fraction of M each progressive stage keeps
   int max_stages = 30;
+  bool matched = true;          // sampling: "matched" (normals whitened to mean 0, covariance I) or "iid"
 };
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -147,11 +148,13 @@ class Gpf final : public DepthEstimator {
       const Eigen::LLT<Mat3> llt(g.cov);
       if (llt.info() != Eigen::Success) return;  // keep_spd makes this unreachable
       long best = 0;
-      const double mx = sample(llt.matrixL(), g.mean, s, rng, best);
+      Vec3 base;
+      const double mx = sample(llt.matrixL(), g.mean, s, rng, best, base);
       if (!std::isfinite(mx)) {  // every sample behind the camera: keep the belief
         ess = 0;
         break;
       }
+      g.mean = base;  // refit adds the weighted mean of the deviations
       // lw_ - mx <= 0: in log space, so tiny likelihoods do not give 0/0.
       gpf_kernels::Moments mo;
       const bool last = !p_.progressive || k >= p_.max_stages;
@@ -187,16 +190,21 @@ class Gpf final : public DepthEstimator {
     return W * W / W2;
   }
 
-  /// M samples of N(mean, L L^T), kept as deviations d = L n from the mean, so the
+  /// M samples of N(m0, L0 L0^T), kept as deviations d = L n from a base point, so the
   /// moments below are sums of small numbers (no cancellation, no centring pass);
-  /// lw_ = log-likelihood of s for the samples m + d (-inf behind the camera).
+  /// the samples are base + d (base = m0 for iid draws, m0 - L mu once matched);
+  /// lw_ = log-likelihood of s for them (-inf behind the camera).
   /// Returns max lw_ and its first index in best.
-  double sample(const Mat3& L, const Vec3& m, const Vec2& s, Rng& rng, long& best) {
+  double sample(const Mat3& L0, const Vec3& m0, const Vec2& s, Rng& rng, long& best, Vec3& base) {
     const Eigen::Index M = p_.particles;
     // The normals' stream is keyed by two words of the trial's Rng (docs/gpf-kernels.md).
     const std::uint64_t k0 = rng.bits();
     const std::uint64_t k1 = rng.bits();
     K_.normals(k0, k1, normals_.data(), 3 * M);
+    Mat3 L = L0;
+    Vec3 m = m0;
+    if (p_.matched && M > 3) match(L, m);
+    base = m;
     const gpf_kernels::Sample q{L(0, 0), L(1, 0), L(1, 1), L(2, 0), L(2, 1), L(2, 2), m[0], m[1], m[2],
                                 s.x(),   s.y(),   cam_.fx / sigma_px_, cam_.fy / sigma_px_, kMinDepth};
     const bool cart = p_.common.param == Param::cartesian;
@@ -211,6 +219,27 @@ class Gpf final : public DepthEstimator {
       lw_[j] = a > b ? a + std::log1p(std::exp(b - a)) : b + std::log1p(std::exp(a - b));
     }
     return lw_.maxCoeff(&best);
+  }
+
+  /// Moment matching (sampling "matched"): with mu and C C^T the sample mean and
+  /// covariance of the normals, the samples m - L C^-1 mu + L C^-1 n have exactly
+  /// the belief's mean m and covariance L L^T, so a stage that learns nothing
+  /// leaves the belief as it was. L <- L C^-1 (lower triangular still), m <- m - L mu.
+  void match(Mat3& L, Vec3& m) const {
+    const Eigen::Index M = p_.particles;
+    double r[9];  // sums of a, b, c, then aa, bb, cc, ab, ac, bc (gpf_kernels.hpp)
+    K_.normal_sums(normals_.data(), M, r);
+    const double iM = 1.0 / double(M);
+    const Vec3 mu(r[0] * iM, r[1] * iM, r[2] * iM);
+    Mat3 S;
+    S << r[3], r[6], r[7],  //
+        r[6], r[4], r[8],   //
+        r[7], r[8], r[5];
+    S = S * iM - mu * mu.transpose();
+    const Eigen::LLT<Mat3> llt(S);
+    if (llt.info() != Eigen::Success) return;  // degenerate draw (M tiny): use it as it is
+    L = (L * llt.matrixL().solve(Mat3::Identity())).triangularView<Eigen::Lower>();
+    m -= L * mu;
   }
 
   /// The weighted moments (mo, sum W) as the new belief: mean + the weighted mean,
@@ -229,6 +258,15 @@ class Gpf final : public DepthEstimator {
     const Vec3 c = best >= 0 ? Vec3(d0_[best], d1_[best], d2_[best])  // eq. (11): the most likely sample
                              : mu;                                      // Kotecha & Djuric's GPF
     C += -mu * c.transpose() - c * mu.transpose() + c * c.transpose();
+    if (p_.matched) {
+      // With matched draws a stage's Monte Carlo error is about e = 1/ESS - 1/M (zero for
+      // even weights): e C in the weighted mean, e C lost again by the covariance about
+      // that mean, and a relative variance 2 e of C itself (which biases 1/C up). The
+      // belief counts the sum, so that its NEES stays near its degrees of freedom
+      // (docs/consistency.md; the unit test measures the one-step NEES).
+      const double ess = mo.W * mo.W / mo.W2;
+      C *= 1 + 4 * std::max(0.0, 1 / ess - 1 / double(p_.particles));
+    }
     keep_spd(p_.common.param, C, g.cov);
     g.mean += c;
     g.cov = C;
@@ -291,6 +329,12 @@ const config::Fields<GpfParams>& fields() {
           F::integer("max_stages", &P::max_stages, "30",
                      "Progressive update: most stages per point and iteration (the last takes the exponent left).",
                      within(1, 1000)),
+          F::choice("sampling", &P::matched, "\"matched\"",
+                    "matched: every draw of normals is shifted and whitened to mean 0 and covariance I, and the refit "
+                    "covariance counts the stage's Monte Carlo error, so the reported sigma is consistent "
+                    "(docs/consistency.md); iid: plain draws and eq. 12 as printed (the paper's: its covariance shrinks "
+                    "by sampling noise alone, NEES 20-500).",
+                    {{"matched", true}, {"iid", false}}),
       },
       common_fields().table()};
   return f;

@@ -468,6 +468,65 @@ IBVS_INLINE void sample_loop(const Sample& q, const double* __restrict n0, const
   }
 }
 
+/// The nine sums of the normals a, b, c (three blocks of M) that gpf.cpp's
+/// moment matching needs (Table::normal_sums), each in the order of every sum here
+/// (four partial sums, element j into p_{j mod 4}): kW = 2 keeps them as two
+/// 2-lane accumulators (p0, p1), (p2, p3), kW = 4 as one 4-lane accumulator.
+template <class T>
+IBVS_INLINE void normal_terms(T x, T y, T z, T* t) {
+  t[0] = x, t[1] = y, t[2] = z;
+  t[3] = x * x, t[4] = y * y, t[5] = z * z;
+  t[6] = x * y, t[7] = x * z, t[8] = y * z;
+}
+
+template <int kW>
+IBVS_INLINE void normal_sums_body(const double* n, long M, double* out) {
+  constexpr int K = 9;
+  const double *a = n, *b = n + M, *c = n + 2 * M;
+  const long n4 = M / 4 * 4;
+  double A0[K] = {}, A1[K] = {};  // (p0 + p2) and (p1 + p3)
+  if (n4 > 0) {
+    if constexpr (kW == 4) {
+      V4 acc[K], T[K];
+      normal_terms(vload<V4>(a), vload<V4>(b), vload<V4>(c), acc);
+      for (long j = 4; j < n4; j += 4) {
+        normal_terms(vload<V4>(a + j), vload<V4>(b + j), vload<V4>(c + j), T);
+        for (int i = 0; i < K; ++i) acc[i] += T[i];
+      }
+      for (int i = 0; i < K; ++i) {
+        double l[4];
+        std::memcpy(l, &acc[i], sizeof l);
+        A0[i] = l[0] + l[2];
+        A1[i] = l[1] + l[3];
+      }
+    } else {
+      V2 P[K], Q[K], T[K];
+      normal_terms(load2(a), load2(b), load2(c), P);
+      normal_terms(load2(a + 2), load2(b + 2), load2(c + 2), Q);
+      for (long j = 4; j < n4; j += 4) {
+        normal_terms(load2(a + j), load2(b + j), load2(c + j), T);
+        for (int i = 0; i < K; ++i) P[i] += T[i];
+        normal_terms(load2(a + j + 2), load2(b + j + 2), load2(c + j + 2), T);
+        for (int i = 0; i < K; ++i) Q[i] += T[i];
+      }
+      for (int i = 0; i < K; ++i) {
+        P[i] += Q[i];
+        double l[2];
+        std::memcpy(l, &P[i], sizeof l);
+        A0[i] = l[0];
+        A1[i] = l[1];
+      }
+    }
+  }
+  for (long j = n4; j < M; ++j) {  // the last M mod 4 elements: lanes 0, 1, 2
+    double t[K];
+    normal_terms(a[j], b[j], c[j], t);
+    double* dst = (j - n4) % 2 == 0 ? A0 : A1;
+    for (int i = 0; i < K; ++i) dst[i] += t[i];
+  }
+  for (int i = 0; i < K; ++i) out[i] = A0[i] + A1[i];
+}
+
 // The particles' normals: the stream of lib/src/random/lane_normals.inl, compiled here per path.
 #include "../random/lane_normals.inl"
 
@@ -513,8 +572,11 @@ IBVS_INLINE double sample_cartesian_body(const Sample& q, const double* n, long 
   ATTR void normals_##SUFFIX(std::uint64_t key0, std::uint64_t key1, double* out, long n) {                 \
     normals_body<NW>(key0, key1, out, n);                                                                    \
   }                                                                                                          \
+  ATTR void normal_sums_##SUFFIX(const double* n, long M, double* out) {                                    \
+    normal_sums_body<EXPW == 2 ? 2 : 4>(n, M, out);                                                          \
+  }                                                                                                          \
   const Table table_##SUFFIX{sample_inverse_depth_##SUFFIX, sample_cartesian_##SUFFIX, weights_##SUFFIX,    \
-                             weights_moments_##SUFFIX, normals_##SUFFIX};
+                             weights_moments_##SUFFIX, normals_##SUFFIX, normal_sums_##SUFFIX};
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define IBVS_X86 1

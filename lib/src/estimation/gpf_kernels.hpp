@@ -51,6 +51,9 @@ struct Table {
   /// 16 xoshiro128++ lanes, single-precision Box-Muller; a function of (k0, k1, n) only, a prefix of
   /// any longer fill, the same bits on every path.
   void (*normals)(std::uint64_t k0, std::uint64_t k1, double* out, long n);
+  /// The sums of the normals a, b, c (three blocks of M) for moment matching:
+  /// out = {sum a, sum b, sum c, sum a^2, sum b^2, sum c^2, sum ab, sum ac, sum bc}.
+  void (*normal_sums)(const double* n, long M, double* out);
 };
 
 /// Whether this CPU runs a path, the best supported one (chosen once; IBVS_ISA

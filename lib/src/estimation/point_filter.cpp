@@ -32,9 +32,10 @@ const config::Fields<FilterCommon>& common_fields() {
                "[m/s, deg/s]: assumed error per component of the commanded twist; Q = dt^2 (sv^2 I + sw^2 [X]x [X]x^T) "
                "for a point X (default: noise.velocity_sigma, floored by min_process_noise).",
                at_least(0)),
-      F::other("min_process_noise", Kind::pair, "[0.0005, 0.025]",
-               "[m/s, deg/s]: floor of the default process noise (a simulation without actuation noise still needs "
-               "some, or the filter locks up).",
+      F::other("min_process_noise", Kind::pair, "[0, 0]",
+               "[m/s, deg/s]: floor of the default process noise. 0: the filter assumes the simulation's actuation "
+               "noise exactly, which keeps its sigma consistent (docs/consistency.md); the paper's gpf (sampling iid) "
+               "needs about [0.0005, 0.025] against the collapse of its belief.",
                at_least(0)),
       // null: the setup's noise.pixel_sigma (the member keeps its -1).
       F::number("pixel_sigma", &C::pixel_sigma, "null",

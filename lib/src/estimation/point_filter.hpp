@@ -2,7 +2,6 @@
 // What `gpf` and `ekf` share besides the point model: the prior, the process
 // noise and the measurement noise, as config keys with one meaning for both,
 // so the two filters compare fairly.
-#include <numbers>
 #include <string>
 #include <vector>
 
@@ -22,7 +21,7 @@ struct FilterCommon {
   double range_lo = 0, range_hi = 0;
   bool has_process_noise = false;  // process_noise given: it wins over the setup's velocity noise
   double sv = 0, sw = 0;       // process noise: m/s and rad/s per twist component (when given)
-  double min_sv = 0.0005, min_sw = 0.025 * std::numbers::pi / 180.0;  // floor of the default rule
+  double min_sv = 0, min_sw = 0;  // floor of the default rule (m/s, rad/s)
   double pixel_sigma = -1;     // px; < 0: the setup's
   double min_pixel_sigma = 0.2;
 };
