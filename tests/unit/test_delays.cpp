@@ -147,6 +147,69 @@ TEST_CASE("Monte Carlo draws of the delays and the quantization: uniform on thei
   CHECK(rows(drawn, b) == rows(cf, f));
 }
 
+TEST_CASE("Monte Carlo draws of the loss rate and the lens: distributed as stated, each trial as if fixed",
+          "[occlusion][distortion][mc]") {
+  auto j = base();
+  j["monte_carlo"] = {{"initial_translation_sigma", 0.01}};
+  j["noise"] = {{"pixel_sigma", 0.3}};
+  j["camera"]["kud"] = 0.05;
+  j["occlusion"] = {{"loss_probability", 0.02}};
+  const Config plain = config::parse(j, "test.json");
+  j["monte_carlo"]["loss_probability_max"] = 0.1;
+  j["monte_carlo"]["kud_sigma"] = 0.02;
+  const Config drawn = config::parse(j, "test.json");
+  const int n = 3000;
+  double p_sum = 0, k_sum = 0, k_sq = 0;
+  for (int k = 0; k < n; ++k) {
+    const TrialSetup a = experiment::trial_setup(plain, k), b = experiment::trial_setup(drawn, k);
+    REQUIRE(a.cMo.translation() == b.cMo.translation());  // drawn after the start: the starts are the same
+    REQUIRE(a.loss_probability == 0.02);
+    REQUIRE(a.kud == 0.05);
+    REQUIRE(b.loss_probability >= 0.02);
+    REQUIRE(b.loss_probability <= 0.1);
+    p_sum += b.loss_probability, k_sum += b.kud, k_sq += b.kud * b.kud;
+  }
+  // Uniform on [0.02, 0.1]: mean 0.06 (its standard error over n is 4e-4); kud ~ N(0.05, 0.02^2).
+  CHECK(p_sum / n == Approx(0.06).margin(0.002));
+  const double mean = k_sum / n, sd = std::sqrt(k_sq / n - mean * mean);
+  CHECK(mean == Approx(0.05).margin(0.002));
+  CHECK(sd == Approx(0.02).epsilon(0.06));
+
+  const std::uint64_t k = 11;
+  const TrialSetup b = experiment::trial_setup(drawn, k);
+  auto fixed = j;
+  fixed["occlusion"]["loss_probability"] = b.loss_probability;
+  fixed["camera"]["kud"] = b.kud;
+  fixed["monte_carlo"].erase("loss_probability_max");
+  fixed["monte_carlo"].erase("kud_sigma");
+  const Config cf = config::parse(fixed, "test.json");
+  const TrialSetup f = experiment::trial_setup(cf, k);
+  REQUIRE(f.cMo.translation() == b.cMo.translation());
+  const auto rows = [](const Config& c, const TrialSetup& s) {
+    test::TraceRows t;
+    Workspace ws(c);
+    run_trial(c, ws, s, &t);
+    return t.rows;
+  };
+  const auto drawn_rows = rows(drawn, b);
+  CHECK(drawn_rows == rows(cf, f));
+  CHECK_FALSE(drawn_rows == rows(plain, experiment::trial_setup(plain, k)));  // the draw does act
+}
+
+TEST_CASE("a drawn loss rate needs Cartesian points and a maximum above the fixed rate", "[occlusion][mc]") {
+  auto j = base();
+  j["occlusion"] = {{"loss_probability", 0.2}};
+  j["monte_carlo"] = {{"loss_probability_max", 0.1}};
+  try {
+    (void)config::parse(j, "bad.json");
+    FAIL("accepted loss_probability_max below occlusion.loss_probability");
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    CHECK(m.find("/monte_carlo/loss_probability_max") != std::string::npos);
+    CHECK(m.find("occlusion.loss_probability = 0.2") != std::string::npos);
+  }
+}
+
 TEST_CASE("a drawn range below its fixed value is a config error naming the key", "[delay][mc]") {
   auto j = base();
   j["control"]["measurement_delay"] = 4;

@@ -331,6 +331,14 @@ Config parse(const json& j, const std::string& file) {
     range("measurement_delay_max", m.measurement_delay_max, c.control.measurement_delay, "control.measurement_delay");
     range("command_delay_max", m.command_delay_max, c.control.command_delay, "control.command_delay");
     range("quantization_px_max", m.quantization_px_max, c.noise.quantization_px, "noise.quantization_px");
+    range("loss_probability_max", m.loss_probability_max, c.occlusion.loss_probability, "occlusion.loss_probability");
+    if (m.loss_probability_max > c.occlusion.loss_probability) {
+      c.occlusion.drawn = true;
+      if (!c.features->cartesian_points())
+        d.error("/monte_carlo/loss_probability_max",
+                fmt::format("expected features \"points\" for drawn losses (as /occlusion), found \"{}\"",
+                            c.features->family()));
+    }
   }
   c.sweep = experiment::read_sweep(top.raw("sweep"), d);
   top.check_unknown();

@@ -65,9 +65,11 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
     : cfg_(c),
       ws_(ws),
       setup_(setup),
+      camera_(c.camera),
       rng_(c.seed, setup.trial),
       cMo_(setup.cMo),
       occlusion_rng_(c.seed ^ kOcclusionSalt, setup.trial) {
+  camera_.kud = setup.kud;
   occluding_ = c.occlusion.enabled();
   if (occluding_) {  // the workspace serves trial after trial: every point seen at the start
     std::fill(ws_.seen.begin(), ws_.seen.end(), 1);
@@ -76,7 +78,7 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   // The desired image: features and depths at cdMo, and L* built from them once.
   for (Eigen::Index i = 0; i < ws_.n; ++i) ws_.X_c.col(i) = setup.cdMo.act(setup.points.col(i));
   project(ws_.X_c, ws_.s_star, ws_.z_star);
-  const Pinhole& cam = c.camera;
+  const Pinhole& cam = camera_;
   const Pinhole& bel = setup.believed;
   miscalibrated_ = bel.fx != cam.fx || bel.fy != cam.fy || bel.cx != cam.cx || bel.cy != cam.cy || cam.kud != 0 ||
                    bel.kdu != 0;
@@ -132,9 +134,9 @@ void Trial::hide_points() {
     const auto ui = static_cast<std::size_t>(i);
     // Frame 0 shows every point (the estimators start from it); the chain
     // draws one uniform per point and frame from then on, whatever its state.
-    if (k_ > 0 && o.loss_probability > 0) {
+    if (k_ > 0 && setup_.loss_probability > 0) {
       const double u = occlusion_rng_.uniform();
-      w.lost[ui] = w.lost[ui] ? u >= o.regain_probability : u < o.loss_probability;
+      w.lost[ui] = w.lost[ui] ? u >= o.regain_probability : u < setup_.loss_probability;
     }
     const bool hidden = k_ > 0 && (w.lost[ui] || o.in_region(w.uv.segment<2>(2 * i)));
     w.seen[ui] = !hidden;
@@ -235,7 +237,7 @@ template <bool Lens>
   auto& w = ws_;
   // Local copies of the camera and the pose, and raw pointers: the stores into
   // the workspace cannot alias them, so nothing is reloaded per point.
-  const Pinhole cam = cfg_.camera;
+  const Pinhole cam = camera_;
   const SE3 cMo = cMo_;
   const Eigen::Index n = w.n;
   const double* P = setup_.points.data();
@@ -265,8 +267,8 @@ template <bool Lens>
 bool Trial::measure() {
   auto& w = ws_;
   // A separate loop for a distorting lens, so the pinhole's stays as it was.
-  if (!(cfg_.camera.kud != 0 ? project_points<true>() : project_points<false>())) return false;
-  const Pinhole cam = cfg_.camera;
+  if (!(camera_.kud != 0 ? project_points<true>() : project_points<false>())) return false;
+  const Pinhole cam = camera_;
   const Eigen::Index n = w.n;
   double *s_true = w.s_true.data(), *uvm = w.uv.data();
 

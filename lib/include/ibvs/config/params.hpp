@@ -31,6 +31,8 @@ struct MonteCarloParams {
   int measurement_delay_max = 0;          // frames: drawn uniformly from control.measurement_delay up to this
   int command_delay_max = 0;              // frames: the same for control.command_delay
   double quantization_px_max = 0;         // px: drawn uniformly from noise.quantization_px up to this
+  double loss_probability_max = 0;        // drawn uniformly from occlusion.loss_probability up to this
+  double kud_sigma = 0;                   // std. dev. of the lens's kud about camera.kud, drawn per trial
   bool draws_delays() const { return measurement_delay_max > 0 || command_delay_max > 0; }
 };
 

@@ -44,7 +44,8 @@ struct Occlusion {
   double regain_probability = 0.25;
   bool has_region = false;
   Eigen::Vector4d region = Eigen::Vector4d::Zero();
-  bool enabled() const { return loss_probability > 0 || has_region; }
+  bool drawn = false;  // monte_carlo.loss_probability_max draws the loss per trial
+  bool enabled() const { return loss_probability > 0 || has_region || drawn; }
   bool in_region(const Vec2& uv) const {
     return has_region && uv.x() >= region[0] && uv.x() <= region[2] && uv.y() >= region[1] && uv.y() <= region[3];
   }

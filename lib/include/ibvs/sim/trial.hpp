@@ -30,10 +30,12 @@ struct TrialSetup {
   int measurement_delay = 0;  // frames (control.measurement_delay, or drawn per trial)
   int command_delay = 0;      // frames (control.command_delay, or drawn)
   double quantization_px = 0;  // detector resolution (noise.quantization_px, or drawn)
+  double loss_probability = 0;  // per-frame loss of a point (occlusion.loss_probability, or drawn)
+  double kud = 0;               // the lens's radial distortion (camera.kud, or drawn)
 
   static TrialSetup nominal(const Config& c, std::uint64_t trial = 0) {
     return {c.points,  c.cMo, c.cdMo, trial, c.believed_camera, c.control.measurement_delay, c.control.command_delay,
-            c.noise.quantization_px};
+            c.noise.quantization_px, c.occlusion.loss_probability, c.camera.kud};
   }
 };
 
@@ -182,6 +184,7 @@ class Trial {
   const Config& cfg_;
   Workspace& ws_;
   const TrialSetup& setup_;
+  Pinhole camera_;  // the true camera of this trial: cfg_.camera with the setup's lens (kud)
   Rng rng_;
   SE3 cMo_;
   SE3 cMc_prev_;

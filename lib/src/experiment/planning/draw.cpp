@@ -66,6 +66,7 @@ bool trials_can_differ(const Config& c, std::string* why) {
                          m.measurement_delay_max > c.control.measurement_delay ||
                          m.command_delay_max > c.control.command_delay ||
                          m.quantization_px_max > c.noise.quantization_px ||
+                         m.loss_probability_max > c.occlusion.loss_probability || m.kud_sigma > 0 ||
                          (c.point_generator.kind == PointGenerator::Kind::cloud && c.point_generator.resample);
   const bool noisy = n.pixel_sigma > 0 || n.velocity_sigma_v > 0 || n.velocity_sigma_w > 0 || n.outlier_probability > 0;
   const Workspace ws(c);  // the estimator as the trials build it
@@ -115,6 +116,10 @@ DrawnSetup draw_trial_setup(const Config& c, std::uint64_t k) {
         s.command_delay = draw_int(c.control.command_delay, m.command_delay_max);
       if (m.quantization_px_max > c.noise.quantization_px)
         s.quantization_px = rng.uniform(c.noise.quantization_px, m.quantization_px_max);
+      // Then the loss rate and the lens (the start was checked with the nominal lens).
+      if (m.loss_probability_max > c.occlusion.loss_probability)
+        s.loss_probability = rng.uniform(c.occlusion.loss_probability, m.loss_probability_max);
+      if (m.kud_sigma > 0) s.kud = c.camera.kud + m.kud_sigma * rng.normal();
       return out;
     }
     if (attempt >= m.max_redraws) {
