@@ -114,6 +114,12 @@ add_test(NAME scripts.consistency_defaults_within_bound
                  --trials 20 --variants gpf,ekf --check)
 set_tests_properties(scripts.consistency_defaults_within_bound PROPERTIES LABELS script)
 
+# share/scripts/observer_basin.py (docs/observer.md, "Basin") runs and prints a basin per scene.
+add_test(NAME scripts.observer_basin_runs
+         COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/observer_basin.py $<TARGET_FILE:ibvs> --trials 3)
+set_tests_properties(scripts.observer_basin_runs PROPERTIES LABELS script
+  PASS_REGULAR_EXPRESSION "far3.5-approach-observer.json` \\| 3.5 \\|.*\\| `configs/visp-tutorial.json` \\| 0")
+
 # Checks of files, docs and Python scripts: a sanitizer adds nothing to them, so
 # the asan presets leave them to the Release stage (CMakePresets.json).
 set_tests_properties(schema.shipped_configs_validate schema.keys_match_validation schema.generated_is_fresh
