@@ -108,6 +108,52 @@ TEST_CASE("a hand-eye error: the camera moves by the adjoint of the commanded tw
   }
 }
 
+TEST_CASE("Monte Carlo draws of the hand-eye error: spread as stated, the camera moves by the drawn adjoint",
+          "[camera_errors][mc]") {
+  auto j = base();
+  j["monte_carlo"] = {{"initial_translation_sigma", 0.01}};
+  j["hand_eye_error"] = {{"translation", {0.01, 0, 0}}, {"thetau_deg", {0, 0, 10}}};
+  const Config plain = parse(j);
+  j["monte_carlo"]["hand_eye_translation_sigma"] = 0.005;
+  j["monte_carlo"]["hand_eye_rotation_sigma_deg"] = 2;
+  const Config drawn = parse(j);
+  const int n = 3000;
+  Vec3 t_sum = Vec3::Zero(), t_sq = Vec3::Zero(), r_sum = Vec3::Zero(), r_sq = Vec3::Zero();
+  for (int k = 0; k < n; ++k) {
+    const TrialSetup a = experiment::trial_setup(plain, k), b = experiment::trial_setup(drawn, k);
+    REQUIRE(a.cMo.translation() == b.cMo.translation());  // drawn after the start
+    REQUIRE(b.hand_eye_error);
+    // t <- t + sigma_t n, R <- exp(sigma_r n) R: the offsets from the nominal pose.
+    const Vec3 dt = b.hand_eye.translation() - plain.hand_eye.translation();
+    const Vec3 dr = so3::log(b.hand_eye.rotation() * plain.hand_eye.rotation().transpose());
+    t_sum += dt, t_sq += dt.cwiseAbs2(), r_sum += dr, r_sq += dr.cwiseAbs2();
+  }
+  const double sr = 2 * M_PI / 180;
+  for (int a = 0; a < 3; ++a) {
+    CHECK(std::abs(t_sum[a] / n) < 4 * 0.005 / std::sqrt(n));
+    CHECK(std::sqrt(t_sq[a] / n) == Approx(0.005).epsilon(0.06));
+    CHECK(std::abs(r_sum[a] / n) < 4 * sr / std::sqrt(n));
+    CHECK(std::sqrt(r_sq[a] / n) == Approx(sr).epsilon(0.06));
+  }
+  // Trial 5 moves by Ad(its drawn cMc') of the commanded twist, written out from R and t.
+  const TrialSetup b = experiment::trial_setup(drawn, 5);
+  test::States st;
+  Workspace ws(drawn);
+  (void)run_trial(drawn, ws, b, &st);
+  const Mat3& R = b.hand_eye.rotation();
+  const Vec3& t = b.hand_eye.translation();
+  Mat6 Ad = Mat6::Zero();
+  Ad.topLeftCorner<3, 3>() = R;
+  Ad.topRightCorner<3, 3>() = so3::hat(t) * R;
+  Ad.bottomRightCorner<3, 3>() = R;
+  REQUIRE(st.pose.size() > 5);
+  for (std::size_t k = 0; k + 1 < 5; ++k) {
+    const SE3 expected = SE3::exp(Ad * st.v[k] * drawn.control.dt).inverse() * st.pose[k];
+    CHECK((st.pose[k + 1].translation() - expected.translation()).norm() < 1e-14);
+    CHECK((st.pose[k + 1].rotation() - expected.rotation()).norm() < 1e-14);
+  }
+}
+
 TEST_CASE("quantized pixels: every measured coordinate is on the grid, with noise", "[camera_errors]") {
   for (const double q : {1.0, 0.25, 3.0}) {
     INFO("quantization_px " << q);

@@ -45,6 +45,8 @@ const config::Fields<MonteCarloParams>& monte_carlo_fields() {
       F::integer("command_delay_max", &M::command_delay_max, "0", "When above control.command_delay, each trial draws its command delay uniformly from control.command_delay to this, frames (0: not drawn).", within(0, 1000)),
       F::number("quantization_px_max", &M::quantization_px_max, "0", "When above noise.quantization_px, each trial draws its detector resolution uniformly between noise.quantization_px and this, px (0: not drawn).", within(0, 1000)),
       F::number("loss_probability_max", &M::loss_probability_max, "0", "When above occlusion.loss_probability, each trial draws its per-frame loss probability uniformly between occlusion.loss_probability and this (0: not drawn; Cartesian points only, as /occlusion).", within(0, 1)),
+      F::number("hand_eye_translation_sigma", &M::hand_eye_translation_sigma, "0", "Std. dev. of each axis of a translation drawn per trial onto /hand_eye_error (identity when absent), m.", at_least(0)),
+      F::number("hand_eye_rotation_sigma_deg", &M::hand_eye_rotation_sigma, "0", "Std. dev. of each theta-u component of a turn drawn per trial onto /hand_eye_error, R <- exp(dtheta) R, deg.", at_least(0), kDeg),
       F::number("kud_sigma", &M::kud_sigma, "0", "Std. dev. of the lens's radial distortion, drawn per trial as camera.kud + kud_sigma n (camera.kdu, the model the controller reads pixels back with, stays as set).", within(0, 10)),
   };
   return f;

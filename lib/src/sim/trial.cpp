@@ -83,7 +83,7 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
   miscalibrated_ = bel.fx != cam.fx || bel.fy != cam.fy || bel.cx != cam.cx || bel.cy != cam.cy || cam.kud != 0 ||
                    bel.kdu != 0;
   undistorting_ = bel.kdu != 0;
-  command_errors_ = setup.command_delay > 0 || c.hand_eye_error;
+  command_errors_ = setup.command_delay > 0 || setup.hand_eye_error;
   assert(static_cast<std::size_t>(setup.measurement_delay) < std::max<std::size_t>(ws.in_flight.size(), 1));
   assert(static_cast<std::size_t>(setup.command_delay) < std::max<std::size_t>(ws.commands.size(), 1));
   if (miscalibrated_)  // the goal image as the controller reads it: its pixels through the believed camera
@@ -364,11 +364,11 @@ void Trial::command_delay(Twist& v_exec) {
 }
 
 void Trial::hand_eye(Twist& v_exec) const {
-  if (!cfg_.hand_eye_error) return;
+  if (!setup_.hand_eye_error) return;
   // The twist moves c', cMc' = (R, t) from the camera: v_c = Ad(cMc') v_c'.
-  const Mat3& R = cfg_.hand_eye.rotation();
+  const Mat3& R = setup_.hand_eye.rotation();
   const Vec3 w = R * v_exec.tail<3>();
-  v_exec.head<3>() = R * v_exec.head<3>() + cfg_.hand_eye.translation().cross(w);
+  v_exec.head<3>() = R * v_exec.head<3>() + setup_.hand_eye.translation().cross(w);
   v_exec.tail<3>() = w;
 }
 

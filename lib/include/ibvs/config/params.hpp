@@ -33,6 +33,8 @@ struct MonteCarloParams {
   double quantization_px_max = 0;         // px: drawn uniformly from noise.quantization_px up to this
   double loss_probability_max = 0;        // drawn uniformly from occlusion.loss_probability up to this
   double kud_sigma = 0;                   // std. dev. of the lens's kud about camera.kud, drawn per trial
+  double hand_eye_translation_sigma = 0;  // m, per axis of the hand-eye offset, drawn per trial
+  double hand_eye_rotation_sigma = 0;     // rad, per theta-u component of the hand-eye turn
   bool draws_delays() const { return measurement_delay_max > 0 || command_delay_max > 0; }
 };
 

@@ -32,10 +32,12 @@ struct TrialSetup {
   double quantization_px = 0;  // detector resolution (noise.quantization_px, or drawn)
   double loss_probability = 0;  // per-frame loss of a point (occlusion.loss_probability, or drawn)
   double kud = 0;               // the lens's radial distortion (camera.kud, or drawn)
+  SE3 hand_eye;                 // cMc', the frame the twist moves (/hand_eye_error, or drawn)
+  bool hand_eye_error = false;  // hand_eye is not the identity by construction
 
   static TrialSetup nominal(const Config& c, std::uint64_t trial = 0) {
     return {c.points,  c.cMo, c.cdMo, trial, c.believed_camera, c.control.measurement_delay, c.control.command_delay,
-            c.noise.quantization_px, c.occlusion.loss_probability, c.camera.kud};
+            c.noise.quantization_px, c.occlusion.loss_probability, c.camera.kud, c.hand_eye, c.hand_eye_error};
   }
 };
 

@@ -67,6 +67,7 @@ bool trials_can_differ(const Config& c, std::string* why) {
                          m.command_delay_max > c.control.command_delay ||
                          m.quantization_px_max > c.noise.quantization_px ||
                          m.loss_probability_max > c.occlusion.loss_probability || m.kud_sigma > 0 ||
+                         m.hand_eye_translation_sigma > 0 || m.hand_eye_rotation_sigma > 0 ||
                          (c.point_generator.kind == PointGenerator::Kind::cloud && c.point_generator.resample);
   const bool noisy = n.pixel_sigma > 0 || n.velocity_sigma_v > 0 || n.velocity_sigma_w > 0 || n.outlier_probability > 0;
   const Workspace ws(c);  // the estimator as the trials build it
@@ -120,6 +121,10 @@ DrawnSetup draw_trial_setup(const Config& c, std::uint64_t k) {
       if (m.loss_probability_max > c.occlusion.loss_probability)
         s.loss_probability = rng.uniform(c.occlusion.loss_probability, m.loss_probability_max);
       if (m.kud_sigma > 0) s.kud = c.camera.kud + m.kud_sigma * rng.normal();
+      if (m.hand_eye_translation_sigma > 0 || m.hand_eye_rotation_sigma > 0) {
+        s.hand_eye = perturb(c.hand_eye, m.hand_eye_translation_sigma, m.hand_eye_rotation_sigma, rng);
+        s.hand_eye_error = true;
+      }
       return out;
     }
     if (attempt >= m.max_redraws) {
