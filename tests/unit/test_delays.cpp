@@ -19,6 +19,13 @@ namespace {
 nlohmann::json base() { return test::four_point_scene(); }
 test::States run(const Config& c, TrialResult* r = nullptr) { return test::run_states(c, r); }
 using test::States;
+/// The formatted trace rows of the trial of c with setup s.
+std::vector<std::vector<std::string>> rows(const Config& c, const TrialSetup& s) {
+  test::TraceRows t;
+  Workspace ws(c);
+  run_trial(c, ws, s, &t);
+  return t.rows;
+}
 }  // namespace
 
 TEST_CASE("measurement delay: the controller sees the image measured d rows earlier", "[delay]") {
@@ -138,12 +145,6 @@ TEST_CASE("Monte Carlo draws of the delays and the quantization: uniform on thei
   const Config cf = config::parse(fixed, "test.json");
   const TrialSetup f = experiment::trial_setup(cf, k);
   REQUIRE(f.cMo.translation() == b.cMo.translation());
-  const auto rows = [](const Config& c, const TrialSetup& s) {
-    test::TraceRows t;
-    Workspace ws(c);
-    run_trial(c, ws, s, &t);
-    return t.rows;
-  };
   CHECK(rows(drawn, b) == rows(cf, f));
 }
 
@@ -185,12 +186,6 @@ TEST_CASE("Monte Carlo draws of the loss rate and the lens: distributed as state
   const Config cf = config::parse(fixed, "test.json");
   const TrialSetup f = experiment::trial_setup(cf, k);
   REQUIRE(f.cMo.translation() == b.cMo.translation());
-  const auto rows = [](const Config& c, const TrialSetup& s) {
-    test::TraceRows t;
-    Workspace ws(c);
-    run_trial(c, ws, s, &t);
-    return t.rows;
-  };
   const auto drawn_rows = rows(drawn, b);
   CHECK(drawn_rows == rows(cf, f));
   CHECK_FALSE(drawn_rows == rows(plain, experiment::trial_setup(plain, k)));  // the draw does act
