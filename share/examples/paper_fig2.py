@@ -27,22 +27,9 @@ paper = next((p for p in candidates if p.is_dir()), None)
 if paper is None:
     sys.exit(f"no configs/paper/ in {' or '.join(map(str, candidates))}")
 
-# %% The cases, in the order and style of the paper's figure.
-CASES = [
-    ("true", "true depth", "k", "-"),
-    ("coarse-bias", "coarse: 10% bias", "tab:orange", "--"),
-    ("coarse-random", "coarse: 10% random", "tab:orange", ":"),
-    ("bad-bias", "bad: 20% bias", "tab:red", "--"),
-    ("bad-random", "bad: 20% random", "tab:red", ":"),
-    ("gpf", "gpf (inverse depth, mean)", "tab:blue", "-"),
-    ("gpf-cartesian", "gpf (cartesian, mean)", "tab:cyan", "-"),
-    ("gpf-argmax", "gpf (cartesian, argmax: eq. 11)", "tab:purple", "-"),
-    ("gpf-argmax-inverse", "gpf (inverse depth, argmax)", "tab:pink", "-"),
-    ("gpf-sample", "gpf (control depth sampled)", "tab:olive", "-"),
-    ("gpf-sequential", "gpf (sequential init)", "tab:brown", "-"),
-    ("ekf", "ekf (inverse depth)", "tab:green", "-"),
-    ("ekf-cartesian", "ekf (cartesian)", "lime", "-"),
-]
+# %% The cases, in the order and style of the paper's figure: those of share/plot/paper_figures.py.
+sys.path.insert(0, str(here.parent / "plot"))
+from paper_figures import CASES  # noqa: E402
 
 # %% One trial per case, as `ibvs run configs/paper/CASE.json` runs it: the trace comes back as numpy arrays.
 runs = {}

@@ -24,6 +24,19 @@ namespace {
 
 Config parse(const nlohmann::json& j) { return config::parse(j, "test.json"); }
 
+/// The workspace's estimator, reset, and the buffers of one frame of the four-point
+/// scene's estimator tests: features s, true depths z = 1.2 (the filters must not read
+/// them) with their sigmas, and the outputs.
+struct Bench {
+  explicit Bench(const nlohmann::json& j) : c(parse(j)), ws(c), e(*ws.estimator) { e.reset(); }
+  Config c;  // the workspace refers to it
+  Workspace ws;
+  DepthEstimator& e;
+  Rng rng{1, 0};
+  VecX s = (VecX(8) << 0.1, -0.05, 0.02, 0.08, -0.1, 0.03, 0.05, 0.05).finished();
+  VecX z = VecX::Constant(4, 1.2), zs = VecX::Constant(4, 0.9), zhat = VecX(4), zstd = VecX(4);
+};
+
 std::vector<std::vector<std::string>> rows(const Config& c) {
   test::TraceRows t;
   Workspace ws(c);
@@ -148,14 +161,10 @@ TEST_CASE("occlusion: a hidden point's estimate is carried by the commanded moti
     auto j = test::four_point_scene();
     j["estimator"] = nlohmann::json::parse(est);
     j["occlusion"] = {{"loss_probability", 0.1}};
-    const Config c = parse(j);
-    Workspace ws(c);
-    DepthEstimator& e = *ws.estimator;
-    e.reset();
-    Rng rng(1, 0);
-    VecX s(8), z(4), zs(4), zhat(4), zstd(4);
-    s << 0.1, -0.05, 0.02, 0.08, -0.1, 0.03, 0.05, 0.05;
-    z.setConstant(1.2), zs.setConstant(0.9);
+    Bench b(j);
+    DepthEstimator& e = b.e;
+    Rng& rng = b.rng;
+    auto &s = b.s, &z = b.z, &zs = b.zs, &zhat = b.zhat, &zstd = b.zstd;
     std::vector<unsigned char> seen(4, 1);
     SE3 cMc;
     Twist v = Twist::Zero();
@@ -255,18 +264,11 @@ TEST_CASE("per-point priors: each filter starts each point at its own prior_dept
     INFO(type);
     auto j = test::four_point_scene();
     j["estimator"] = {{"type", type}, {"prior_depth", prior}};
-    const Config c = parse(j);
-    Workspace ws(c);
-    DepthEstimator& e = *ws.estimator;
-    e.reset();
-    Rng rng(1, 0);
-    VecX s(8), z(4), zs(4), zhat(4), zstd(4);
-    s << 0.1, -0.05, 0.02, 0.08, -0.1, 0.03, 0.05, 0.05;
-    z.setConstant(1.2), zs.setConstant(0.9);
+    Bench b(j);
     const SE3 cMc;
     const Twist v = Twist::Zero();
-    e.estimate(Frame{0, s, z, zs, cMc, v}, rng, zhat, zstd);
-    for (Eigen::Index i = 0; i < 4; ++i) CHECK(zhat[i] == Approx(prior[static_cast<std::size_t>(i)]).epsilon(1e-12));
+    b.e.estimate(Frame{0, b.s, b.z, b.zs, cMc, v}, b.rng, b.zhat, b.zstd);
+    for (Eigen::Index i = 0; i < 4; ++i) CHECK(b.zhat[i] == Approx(prior[static_cast<std::size_t>(i)]).epsilon(1e-12));
 
     // An array of equal values is the number itself, to the byte.
     auto same = test::four_point_scene();
