@@ -286,6 +286,12 @@ py::dict run_summary(const Config& cfg, const TrialResult& r, const TraceRecorde
   d["estimator"] = cfg.estimator_type;
   d["features"] = std::string(cfg.features->family());
   d["estimates_at_clamp"] = rec.clamped();
+  if (cfg.occlusion.enabled()) {
+    py::dict o;
+    o["hidden_point_frames"] = r.hidden_point_frames;
+    o["blind_rows"] = r.blind_rows;
+    d["occlusion"] = o;
+  }
   d["seed"] = cfg.seed;
   d["trial"] = trial >= 0 ? py::object(py::int_(trial)) : py::object(py::none());
   d["cell"] = cell >= 0 ? py::object(py::int_(cell)) : py::object(py::none());

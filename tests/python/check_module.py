@@ -85,8 +85,15 @@ def same_table(columns, path, where):
     return len(rows)
 
 
-def same_json(got, want, where, skip=()):
-    """The keys both have, null in the file being NaN in the module."""
+ORIGIN_ONLY = {"command_line", "start_time", "files", "resolved_config"}  # run.json's, not the module's
+
+
+def same_json(got, want, where, skip=(), complete=False):
+    """The keys both have, null in the file being NaN in the module; with complete, every
+    key of the file but where it came from is in the module's too."""
+    if complete:
+        missing = sorted(set(want) - set(got) - ORIGIN_ONLY - set(skip))
+        check(not missing, f"{where}: keys of the file missing from the module's: {missing}")
     for k in want.keys() & got.keys():
         if k in skip:
             continue
@@ -114,7 +121,16 @@ with tempfile.TemporaryDirectory() as tmp:
     r = ibvs.run(RUN_CFG)
     n = same_table(r.trace, tmp / "run/trace.csv", "run")
     check(n > 10, f"run: only {n} trace rows")
-    same_json(r.summary, json.loads((tmp / "run/run.json").read_text()), "run.json", skip={"wall_time_s"})
+    same_json(r.summary, json.loads((tmp / "run/run.json").read_text()), "run.json", skip={"wall_time_s"},
+              complete=True)
+    # With points hidden: run.json's occlusion counters.
+    hide = ['occlusion={"loss_probability": 0.05}']
+    cli("run", RUN_CFG, "--set", hide[0], "--out", str(tmp / "hidden"), "-q")
+    rh = ibvs.run(RUN_CFG, set=hide)
+    same_table(rh.trace, tmp / "hidden/trace.csv", "run with occlusion")
+    same_json(rh.summary, json.loads((tmp / "hidden/run.json").read_text()), "run.json with occlusion",
+              skip={"wall_time_s"}, complete=True)
+    check(rh.summary["occlusion"]["hidden_point_frames"] > 0, "run with occlusion: no point was hidden")
     check(r.status == r.summary["status"] and r.iterations == r.summary["iterations"], "run: status, iterations")
     check(list(r.trace) == ibvs.trace_columns(RUN_CFG), "trace_columns")
 
