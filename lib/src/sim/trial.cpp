@@ -534,11 +534,11 @@ double Trial::interaction_condition() const {
 
 double Trial::excitation() const {
   if (hidden_now_ == 0) return ibvs::excitation(ws_.s, v_);
-  VecX seen(2 * (ws_.n - hidden_now_));  // traces only: the seen points' rows
-  Eigen::Index j = 0;
+  // The seen points only: excitation()'s minimum over them, in place.
+  double m = std::numeric_limits<double>::quiet_NaN();
   for (Eigen::Index i = 0; i < ws_.n; ++i)
-    if (ws_.seen[static_cast<std::size_t>(i)]) seen.segment<2>(j) = ws_.s.segment<2>(2 * i), j += 2;
-  return j > 0 ? ibvs::excitation(seen, v_) : std::numeric_limits<double>::quiet_NaN();
+    if (ws_.seen[static_cast<std::size_t>(i)]) m = std::fmin(m, point_excitation(ws_.s.segment<2>(2 * i), v_));
+  return m;
 }
 
 std::pair<double, double> Trial::update_depth_errors() {
