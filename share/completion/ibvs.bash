@@ -14,6 +14,11 @@ _ibvs_flags() {
   "$1" "$2" --help 2>/dev/null | grep -oE -- '(^|[ ,])--?[a-zA-Z][a-zA-Z0-9-]*' | tr -d ' ,' | sort -u
 }
 
+# The values of a flag that --help lists as TYPE:{a,b,c} (CLI11's IsMember), one a line.
+_ibvs_choices() {
+  "$1" "$2" --help 2>/dev/null | grep -oE -- "(^|[ ,])$3 [A-Z]+:\{[^}]*\}" | sed 's/.*{//; s/}$//' | tr ',' '\n'
+}
+
 _ibvs() {
   local cur=${COMP_WORDS[COMP_CWORD]} prev=${COMP_WORDS[COMP_CWORD - 1]}
   local cmd=${COMP_WORDS[0]} sub="" i
@@ -50,11 +55,15 @@ _ibvs() {
     --speed | --trials | --threads | --trial | -n | -t | --x)
       return 0
       ;;
-    --format)
-      COMPREPLY=($(compgen -W "png pdf svg" -- "$cur"))
-      return 0
-      ;;
   esac
+  if [[ $prev == --* ]]; then
+    local choices
+    choices=$(_ibvs_choices "$cmd" "$sub" "$prev")
+    if [[ -n $choices ]]; then
+      COMPREPLY=($(compgen -W "$choices" -- "$cur"))
+      return 0
+    fi
+  fi
   if [[ $cur == -* ]]; then
     COMPREPLY=($(compgen -W "$(_ibvs_flags "$cmd" "$sub")" -- "$cur"))
     return 0

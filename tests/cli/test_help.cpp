@@ -290,7 +290,7 @@ TEST_CASE("every subcommand has --help with examples", "[help]") {
   CHECK_THAT(run_ibvs("run --help").out, Catch::Contains("--watch") && Catch::Contains("--no-color"));
 }
 
-TEST_CASE("bash completion offers subcommands, flags, --set keys, presets and estimators", "[help]") {
+TEST_CASE("bash completion offers subcommands, flags, --set keys, presets, estimators and choices", "[help]") {
   CHECK(contains(complete({""}), "run"));
   CHECK(contains(complete({"in"}), "init"));
   const auto flags = complete({"run", "--"});
@@ -302,4 +302,7 @@ TEST_CASE("bash completion offers subcommands, flags, --set keys, presets and es
   const auto est = complete({"estimators", ""});
   CHECK(contains(est, "noisy"));
   CHECK(est == lines(run_ibvs("estimators --names").out));
+  // A flag's listed choices ({a,b} in --help): plot's --style and --format.
+  CHECK(complete({"plot", "results/x", "--style", ""}) == std::vector<std::string>{"default", "paper"});
+  CHECK(complete({"plot", "results/x", "--format", "p"}) == std::vector<std::string>{"png", "pdf"});  // --help order
 }
