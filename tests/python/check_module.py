@@ -178,6 +178,28 @@ with tempfile.TemporaryDirectory() as tmp:
     cli("run", SWEEP_CFG, "--cell", str(c), "--trial", "1", "--out", str(tmp / "cell"), "-q")
     same_table(ibvs.run(SWEEP_CFG, cell=c, trial=1).trace, tmp / "cell/trace.csv", f"run --cell {c} --trial 1")
 
+    # DataFrames (when Debian's python3-pandas is there): what pandas.read_csv makes of the files.
+    try:
+        import pandas as pd
+    except ImportError:
+        pd = None
+        print("pandas not installed: to_pandas() not checked")
+    if pd is not None:
+        def same_frame(df, path, where):
+            want = pd.read_csv(path, keep_default_na=False, na_values=[""], float_precision="round_trip")
+            check(list(df.columns) == list(want.columns), f"{where}: columns")
+            for col in want.columns:
+                g, w = df[col], want[col]
+                if pd.api.types.is_numeric_dtype(w) and pd.api.types.is_numeric_dtype(g):
+                    ok = np.array_equal(g.to_numpy(dtype=float), w.to_numpy(dtype=float), equal_nan=True)
+                else:
+                    ok = list(g.fillna("").astype(str)) == list(w.fillna("").astype(str))
+                check(ok, f"{where}: column {col}")
+            check(len(df) == len(want), f"{where}: {len(df)} rows, the file {len(want)}")
+        same_frame(r.to_pandas(), tmp / "run/trace.csv", "Run.to_pandas")
+        same_frame(sw.to_pandas(), tmp / "sweep/trials.csv", "Study.to_pandas")
+        same_frame(sw.cells_to_pandas(), tmp / "sweep/sweep.csv", "Study.cells_to_pandas")
+
     # A config error: ibvs.ConfigError, a ValueError, with the library's message.
     bad = ["control.gain=-1", "control.bogus=1"]
     v = subprocess.run([ibvs_bin, "validate", RUN_CFG] + [a for s_ in bad for a in ("--set", s_)],
