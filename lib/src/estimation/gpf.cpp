@@ -333,7 +333,7 @@ const config::Fields<GpfParams>& fields() {
                     "matched: every draw of normals is shifted and whitened to mean 0 and covariance I, and the refit "
                     "covariance counts the stage's Monte Carlo error, so the reported sigma is consistent "
                     "(docs/consistency.md); iid: plain draws and eq. 12 as printed (the paper's: its covariance shrinks "
-                    "by sampling noise alone, NEES 20-500).",
+                    "by sampling noise alone: mean NEES 4-450 on the scenes of docs/consistency.md).",
                     {{"matched", true}, {"iid", false}}),
       },
       common_fields().table()};
