@@ -33,7 +33,7 @@ struct TrialSetup {
   double loss_probability = 0;  // per-frame loss of a point (occlusion.loss_probability, or drawn)
   double kud = 0;               // the lens's radial distortion (camera.kud, or drawn)
   SE3 hand_eye;                 // cMc', the frame the twist moves (/hand_eye_error, or drawn)
-  bool hand_eye_error = false;  // hand_eye is not the identity by construction
+  bool hand_eye_error = false;  // apply hand_eye (false: it is the identity, and skipped)
 
   static TrialSetup nominal(const Config& c, std::uint64_t trial = 0) {
     return {c.points,  c.cMo, c.cdMo, trial, c.believed_camera, c.control.measurement_delay, c.control.command_delay,

@@ -117,7 +117,7 @@ DrawnSetup draw_trial_setup(const Config& c, std::uint64_t k) {
         s.command_delay = draw_int(c.control.command_delay, m.command_delay_max);
       if (m.quantization_px_max > c.noise.quantization_px)
         s.quantization_px = rng.uniform(c.noise.quantization_px, m.quantization_px_max);
-      // Then the loss rate and the lens (the start was checked with the nominal lens).
+      // Then the loss rate, the lens (the start was checked with the nominal one) and the hand-eye error.
       if (m.loss_probability_max > c.occlusion.loss_probability)
         s.loss_probability = rng.uniform(c.occlusion.loss_probability, m.loss_probability_max);
       if (m.kud_sigma > 0) s.kud = c.camera.kud + m.kud_sigma * rng.normal();
