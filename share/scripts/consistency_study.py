@@ -21,6 +21,7 @@ have no part in the NEES; a cell with fewer than MIN_TRIALS trials left is
 reported, not judged. Standard library only.
 """
 import argparse
+import collections
 import csv
 import json
 import math
@@ -45,6 +46,9 @@ VARIANTS = {
 DEFAULTS = ("gpf", "ekf")
 FACTORS = (1 / 3, 1.0, 3.0)
 BOUND = (0.5, 2.0)
+# One cell's result: NEES mean and median over the trials that reached the filter (n of them),
+# the trials lost by the servo, all trials, and the median final depth error % (mean over the points).
+Cell = collections.namedtuple("Cell", "mean median n lost total error")
 MIN_TRIALS = 10  # a cell with fewer trials that reach the filter is reported, not judged
 
 
@@ -131,10 +135,8 @@ def mean_depth(ibvs, cfg, tmp):
 
 
 def study(ibvs, cfg, trials, tmp, mc_start):
-    """{(variant, factor): (mean NEES, median NEES, trials with a NEES, lost trials, trials, median over
-    those trials of the final depth error %, mean over the points)}; a trial
-    whose features leave the image within 5 iterations is lost (the servo's failure: the filter has
-    seen at most the prior) and has no part in the NEES."""
+    """(Z0, {(variant, factor): Cell}); a trial whose features leave the image within 5 iterations
+    is lost (the servo's failure: the filter has seen at most the prior) and has no part in the NEES."""
     z = mean_depth(ibvs, cfg, tmp)
     blocks, keys = [], []
     for name, block in VARIANTS.items():
@@ -159,17 +161,16 @@ def study(ibvs, cfg, trials, tmp, mc_start):
         mean = sum(v) / len(v) if v else float("nan")
         med = v[len(v) // 2] if v else float("nan")
         err = sorted(float(r["depth_error_pct_mean"]) for r, e in zip(t, early) if not e)
-        out[key] = (mean, med, len(v), lost, len(t), err[len(err) // 2] if err else float("nan"))
+        out[key] = Cell(mean, med, len(v), lost, len(t), err[len(err) // 2] if err else float("nan"))
     return z, out
 
 
 def cell(r):
-    mean, med, n, lost, total, _ = r
-    if lost == total:
+    if r.lost == r.total:
         return "lost"
-    s = f"{mean:.3g}" if mean < 1e4 else f"{mean:.1e}"
-    flag = "" if BOUND[0] <= mean <= BOUND[1] or n < MIN_TRIALS else "!"
-    return s + flag + (f" ({lost} lost)" if lost else "")
+    s = f"{r.mean:.3g}" if r.mean < 1e4 else f"{r.mean:.1e}"
+    flag = "" if BOUND[0] <= r.mean <= BOUND[1] or r.n < MIN_TRIALS else "!"
+    return s + flag + (f" ({r.lost} lost)" if r.lost else "")
 
 
 def main():
@@ -223,27 +224,29 @@ def main():
         print(f"| `{label}` | {z:.3g} | " + " | ".join(" / ".join(cell(res[(v, f)]) for f in FACTORS) for v in VARIANTS)
               + " |", flush=True)
         for (v, f), r in res.items():
-            if v not in DEFAULTS or r[2] < MIN_TRIALS:
+            if v not in DEFAULTS or r.n < MIN_TRIALS:
                 continue
-            seen.append(r[0])
-            if not BOUND[0] <= r[0] <= BOUND[1]:
-                bad.append(f"{label} {v} prior x{f:.3g}: {r[0]:.3g}")
+            seen.append(r.mean)
+            if not BOUND[0] <= r.mean <= BOUND[1]:
+                bad.append(f"{label} {v} prior x{f:.3g}: {r.mean:.3g}")
     print("\nMedian over the trials of the final depth error (mean over the points), %, same cells:\n")
     head2 = "| scene | " + " | ".join(VARIANTS) + " |"
     print(head2)
     print("|" + "---|" * (head2.count("|") - 1))
     for label, res in errors:
-        print(f"| `{label}` | " + " | ".join(" / ".join(f"{res[(v, f)][5]:.3g}" for f in FACTORS) for v in VARIANTS)
+        print(f"| `{label}` | " + " | ".join(" / ".join(f"{res[(v, f)].error:.3g}" for f in FACTORS) for v in VARIANTS)
               + " |")
     print()
     if seen:
         print(f"defaults ({', '.join(DEFAULTS)}): mean NEES from {min(seen):.3g} to {max(seen):.3g} over the "
               f"{len(seen)} judged cells")
-    if bad:
+    if not seen:
+        print(f"no cell judged: every one has fewer than {MIN_TRIALS} trials that reached the filter")
+    elif bad:
         print("outside the bound (defaults): " + "; ".join(bad))
     else:
-        print(f"defaults: every cell within [{BOUND[0]}, {BOUND[1]}]")
-    return 1 if a.check and bad else 0
+        print(f"defaults: every judged cell within [{BOUND[0]}, {BOUND[1]}]")
+    return 1 if a.check and (bad or not seen) else 0
 
 
 if __name__ == "__main__":
