@@ -65,10 +65,10 @@ Trial::Trial(const Config& c, Workspace& ws, const TrialSetup& setup)
     : cfg_(c),
       ws_(ws),
       setup_(setup),
-      camera_(c.camera),
       rng_(c.seed, setup.trial),
       cMo_(setup.cMo),
-      occlusion_rng_(c.seed ^ kOcclusionSalt, setup.trial) {
+      occlusion_rng_(c.seed ^ kOcclusionSalt, setup.trial),
+      camera_(c.camera) {
   camera_.kud = setup.kud;
   occluding_ = c.occlusion.enabled();
   if (occluding_) {  // the workspace serves trial after trial: every point seen at the start

@@ -186,7 +186,6 @@ class Trial {
   const Config& cfg_;
   Workspace& ws_;
   const TrialSetup& setup_;
-  Pinhole camera_;  // the true camera of this trial: cfg_.camera with the setup's lens (kud)
   Rng rng_;
   SE3 cMo_;
   SE3 cMc_prev_;
@@ -210,6 +209,7 @@ class Trial {
   RowSummary last_;
   Status status_ = Status::running;
   std::string reason_;
+  Pinhole camera_;  // the true camera of this trial: cfg_.camera with the setup's lens (kud)
 };
 
 struct TrialResult {
