@@ -7,6 +7,7 @@ over trials of nees_mean (the mean over rows and points of
 
   share/scripts/consistency_study.py IBVS [--trials 50] [--unseen 8] [--seed 2026]
                                      [--shipped-only | --unseen-only] [--variants A,B] [--out DIR] [--check]
+                                     [--figure PNG]
 
 Scenes: the shipped ones (SHIPPED below) and UNSEEN scenes drawn from --seed
 (random points, camera, start and goal; written to DIR/scenes/ so they can be
@@ -18,7 +19,8 @@ is outside [0.5, 2] (the bound: a factor 2 of the one degree of freedom).
 Trials whose features leave the image within 5 iterations are the servo's
 failure (a prior 3 times too far makes the first steps 3 times too long) and
 have no part in the NEES; a cell with fewer than MIN_TRIALS trials left is
-reported, not judged. Standard library only.
+reported, not judged. Standard library only; --figure needs Debian's
+python3-matplotlib.
 """
 import argparse
 import collections
@@ -173,6 +175,43 @@ def cell(r):
     return s + flag + (f" ({r.lost} lost)" if r.lost else "")
 
 
+TOP = 2000  # the figure's top: larger means are drawn there, with their value
+
+
+def figure(errors, path):
+    """Mean NEES per scene, one panel per prior factor, a marker per variant; the bound shaded."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    labels = [lab.replace("configs/", "").replace(".json", "") for lab, _ in errors]
+    fig, axes = plt.subplots(1, len(FACTORS), figsize=(4.4 * len(FACTORS), 4.2), sharey=True,
+                             constrained_layout=True)
+    marks = ["o", "s", "^", "v", "D", "x"]
+    for ax, f in zip(axes, FACTORS):
+        ax.axhspan(*BOUND, color="tab:green", alpha=0.12, label=f"bound [{BOUND[0]:g}, {BOUND[1]:g}]")
+        ax.axhline(1, color="0.4", linewidth=0.8, linestyle=":")
+        for i, v in enumerate(VARIANTS):
+            y = [res[(v, f)].mean if res[(v, f)].n >= MIN_TRIALS else float("nan") for _, res in errors]
+            line, = ax.plot(range(len(y)), [min(x, TOP) for x in y], marks[i % len(marks)], label=v,
+                            markersize=5, alpha=0.85)
+            for j, x in enumerate(y):
+                if x > TOP:  # off the scale: drawn at its top edge, with its value
+                    ax.annotate(f"{x:.0e}", (j, TOP), textcoords="offset points", xytext=(4, -3), fontsize=6,
+                                color=line.get_color())
+        ax.set_yscale("log")
+        ax.set_ylim(0.05, TOP * 1.6)
+        ax.set_title(f"prior depth x {f:.2g}", fontsize=10)
+        ax.set_xticks(range(len(labels)))
+        ax.set_xticklabels(labels, rotation=70, ha="right", fontsize=7)
+        ax.grid(alpha=0.3, axis="y")
+    axes[0].set_ylabel("mean NEES (1: consistent)")
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="upper center", bbox_to_anchor=(0.5, 0), ncol=len(names), fontsize=8)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+    print(f"\nwrote {path}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("ibvs")
@@ -184,6 +223,8 @@ def main():
     ap.add_argument("--out", type=pathlib.Path, help="keep the drawn scenes and sweeps here")
     ap.add_argument("--variants", help=f"comma-separated subset of: {', '.join(VARIANTS)}")
     ap.add_argument("--check", action="store_true", help="exit 1 if a default variant leaves [0.5, 2]")
+    ap.add_argument("--figure", type=pathlib.Path,
+                    help="draw the mean NEES per scene here (matplotlib; share/figures/consistency.png in the docs)")
     a = ap.parse_args()
     if a.variants:
         keep = [v.strip() for v in a.variants.split(",")]
@@ -246,6 +287,8 @@ def main():
         print("outside the bound (defaults): " + "; ".join(bad))
     else:
         print(f"defaults: every judged cell within [{BOUND[0]}, {BOUND[1]}]")
+    if a.figure:
+        figure(errors, a.figure)
     return 1 if a.check and (bad or not seen) else 0
 
 
