@@ -111,7 +111,7 @@ set_tests_properties(scripts.robustness_study_runs PROPERTIES
 # prior 3x off both ways (20 trials per cell; seeded, so the same on any machine).
 add_test(NAME scripts.consistency_defaults_within_bound
          COMMAND ${IBVS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/share/scripts/consistency_study.py $<TARGET_FILE:ibvs>
-                 --trials 20 --variants gpf,ekf --check)
+                 --trials 20 --variants gpf,ekf --check --figure ${CMAKE_CURRENT_BINARY_DIR}/consistency-smoke.png)
 set_tests_properties(scripts.consistency_defaults_within_bound PROPERTIES LABELS script)
 
 # share/scripts/observer_basin.py (docs/observer.md, "Basin") runs and prints a basin per scene.
