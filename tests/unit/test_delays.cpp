@@ -195,14 +195,8 @@ TEST_CASE("a drawn loss rate needs Cartesian points and a maximum above the fixe
   auto j = base();
   j["occlusion"] = {{"loss_probability", 0.2}};
   j["monte_carlo"] = {{"loss_probability_max", 0.1}};
-  try {
-    (void)config::parse(j, "bad.json");
-    FAIL("accepted loss_probability_max below occlusion.loss_probability");
-  } catch (const std::exception& e) {
-    const std::string m = e.what();
-    CHECK(m.find("/monte_carlo/loss_probability_max") != std::string::npos);
-    CHECK(m.find("occlusion.loss_probability = 0.2") != std::string::npos);
-  }
+  CHECK_THROWS_WITH(config::parse(j, "bad.json"), Catch::Contains("/monte_carlo/loss_probability_max") &&
+                                                      Catch::Contains("occlusion.loss_probability = 0.2"));
 }
 
 TEST_CASE("a drawn range below its fixed value is a config error naming the key", "[delay][mc]") {
